@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.22)
+project(avatar_eval VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(AE_BUILD_TESTS "Build the tests" ON)
+option(AE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+# Third-party libraries, all from Debian 12 packages (scripts/install-deps.sh).
+find_package(embree 3 CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(OpenCV CONFIG REQUIRED COMPONENTS core imgproc imgcodecs objdetect face dnn videoio)
+find_package(Ceres CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+if(AE_BUILD_TESTS)
+  find_package(GTest CONFIG REQUIRED)
+endif()
+if(AE_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG REQUIRED)
+endif()
+
+# Warnings as errors on our own code only (third-party headers are SYSTEM).
+add_library(ae_warnings INTERFACE)
+target_compile_options(ae_warnings INTERFACE -Wall -Wextra -Werror)
+
+# Everything includes as "module/name.h" from the repository root.
+add_library(ae_root INTERFACE)
+target_include_directories(ae_root INTERFACE ${PROJECT_SOURCE_DIR})
+
+# Where the generated built-in assets live in the build tree.
+set(AE_ASSET_BUILD_DIR ${PROJECT_BINARY_DIR}/assets)
+
+add_subdirectory(decoder)
+add_subdirectory(render)
+add_subdirectory(landmarks)
+add_subdirectory(metrics)
+add_subdirectory(assets)
+add_subdirectory(pipeline)
+
+if(AE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

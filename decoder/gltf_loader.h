@@ -1,0 +1,23 @@
+// Loading an avatar from a glTF 2.0 file (.gltf + .bin + images, or .glb).
+#pragma once
+
+#include <string>
+
+#include "decoder/avatar.h"
+
+namespace ae {
+
+struct LoadOptions {
+  // Read the texture basis referenced from the glTF extras (EXR layers).
+  bool load_texture_basis = true;
+  // Read images; when false, materials keep their factors and textures are empty.
+  bool load_images = true;
+};
+
+// Loads any glTF 2.0 file with morph targets (see decoder/README.md for what is
+// supported). Throws ae::Error (kIo for a missing/unreadable file, kInput for a
+// malformed or unsupported one) whose message names the file and the field,
+// e.g. "head.gltf: accessors[3].componentType 5130 (DOUBLE): not allowed for POSITION".
+Avatar LoadAvatar(const std::string& path, const LoadOptions& options = {});
+
+}  // namespace ae

@@ -1,0 +1,32 @@
+// Exit codes of the avatar-eval CLI. Documented in README.md ("Exit codes");
+// every subcommand uses the same table.
+#pragma once
+
+#include "decoder/error.h"
+
+namespace ae {
+
+enum ExitCode : int {
+  kExitOk = 0,          // success
+  kExitRegression = 1,  // `check` found a regression (reserved for it)
+  kExitUsage = 2,       // unknown flag, bad option value, missing argument
+  kExitBadInput = 3,    // malformed or inconsistent input data
+  kExitIo = 4,          // a file that cannot be found, read or written
+  kExitInternal = 5,    // a bug or an unexpected library failure
+};
+
+inline int ExitCodeFor(Error::Kind kind) {
+  switch (kind) {
+    case Error::Kind::kUsage:
+      return kExitUsage;
+    case Error::Kind::kInput:
+      return kExitBadInput;
+    case Error::Kind::kIo:
+      return kExitIo;
+    case Error::Kind::kInternal:
+      return kExitInternal;
+  }
+  return kExitInternal;
+}
+
+}  // namespace ae

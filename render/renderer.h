@@ -1,0 +1,87 @@
+// Embree ray tracer for decoded avatar frames.
+//
+// Shading model (linear RGB out, per sample; see renderer.cpp for the code):
+//   base     = material.base_color_factor.rgb * texture(uv)   (bilinear, REPEAT,
+//              linear texels, glTF UV origin = top-left texel; 1 without texture)
+//   N        = normalize(barycentric mix of Frame::normals), flipped to face the
+//              camera;  V = unit vector to the camera
+//   per light l, unit L towards it, "irradiance" E_l (colour * intensity):
+//     directional: E = colour * intensity
+//     point:       E = colour * intensity / d^2 * clamp(1 - (d / range)^4, 0, 1)
+//     spot:        point * a^2, a = clamp((dot(-L, dir) - cos outer) /
+//                  max(1e-3, cos inner - cos outer), 0, 1)   (KHR_lights_punctual)
+//   rgb = base * (ambient + (1 - metallic) * sum_l E_l max(0, N.L))
+//       + ks * sum_l E_l max(0, N.L) max(0, N.H)^n
+//   with H = normalize(L + V), ks = mix(RenderOptions::specular, base, metallic),
+//   n = 2 / alpha^2 - 2, alpha = max(roughness^2, 0.01) (Blinn-Phong exponent
+//   matching a GGX/Beckmann width alpha). The 1/pi of the Lambert BRDF is folded
+//   into the light units: a white surface facing a directional light of
+//   intensity 1 reaches 1 + ambient. With `shadows`, E_l is 0 where a shadow
+//   ray towards the light hits the mesh. Rays that miss get `background`.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "decoder/avatar.h"
+#include "decoder/frame.h"
+#include "render/camera.h"
+#include "render/image.h"
+
+namespace ae {
+
+struct RenderOptions {
+  int width = 960;  // the paper's evaluation resolution (section 4)
+  int height = 640;
+  // Samples per pixel: 1, 4 or 16 on a fixed stratified pattern (1: the pixel
+  // centre; 4: a 2x2 grid, 16: a 4x4 grid, each cell with a fixed jitter).
+  int spp = 1;
+  int threads = 0;          // 0 = all hardware threads; the image does not depend on it
+  bool shadows = false;     // shadow rays towards every light
+  bool aovs = true;         // fill depth/normal/ids/barycentric
+  float ambient = 0.25f;    // ambient term, times base colour
+  float specular = 0.25f;   // Blinn-Phong specular weight for dielectrics
+  float background[3] = {0.0f, 0.0f, 0.0f};  // linear RGB
+
+  // Empty when valid, else one line naming the field, e.g.
+  // "RenderOptions.spp = 3: must be 1, 4 or 16".
+  std::string Validate() const;
+};
+
+// Per-frame cost, milliseconds (wall clock).
+struct RenderTimings {
+  double bvh_update_ms = 0;   // vertex copy + geometry/scene commit (BVH refit)
+  double trace_shade_ms = 0;  // primary (+ shadow) rays, shading, image writes
+};
+
+class Renderer {
+ public:
+  // Builds the Embree scene once (dynamic scene, low build quality, refit
+  // geometry). `avatar` must outlive the renderer. The camera is the avatar's,
+  // or DefaultCamera(avatar, width, height) when it has none. Throws
+  // ae::Error(kUsage) on invalid options and ae::Error(kInput) on an avatar
+  // whose indices, per-triangle arrays, materials, textures or UVs are
+  // inconsistent (empty triangle_material / triangle_object mean material 0 /
+  // object 0; no materials means one white default material).
+  Renderer(const Avatar& avatar, const RenderOptions& options);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Refits the BVH to the frame's positions and renders it. `image` is reused
+  // (resized to the render size; AOV arrays emptied when options.aovs is off).
+  // Throws ae::Error(kInput) when the frame's positions or normals do not have
+  // the avatar's vertex count.
+  void Render(const Frame& frame, Image* image);
+
+  const RenderTimings& last_timings() const;
+  const RenderOptions& options() const;
+  // The camera rays are generated with (bound to the render size).
+  const CameraModel& camera() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ae

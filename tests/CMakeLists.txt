@@ -1,0 +1,28 @@
+# Tests mirror the modules: tests/<module>/<name>_test.cpp.
+#
+# Labels: "fast" (unit tests, seconds) runs first; "slow" (many renders,
+# statistical bars) after. `ctest -L fast` runs the quick subset.
+include(GoogleTest)
+
+# ae_add_test(NAME name SOURCES a.cpp ... LIBS lib ... [LABEL fast|slow])
+function(ae_add_test)
+  cmake_parse_arguments(T "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL fast)
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} ae_warnings GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${T_NAME} PRIVATE
+    AE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    AE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}"
+    AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  gtest_discover_tests(${T_NAME}
+    PROPERTIES LABELS ${T_LABEL}
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(decoder)
+add_subdirectory(render)
+add_subdirectory(assets)
+add_subdirectory(pipeline)

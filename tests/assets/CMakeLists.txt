@@ -1,0 +1,1 @@
+# Tests for assets/ (see tests/CMakeLists.txt for ae_add_test).

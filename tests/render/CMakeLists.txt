@@ -1,0 +1,1 @@
+# Tests for render/ (see tests/CMakeLists.txt for ae_add_test).
