@@ -57,30 +57,30 @@ struct Light {
   enum class Type { kDirectional, kPoint, kSpot };
   Type type = Type::kDirectional;
   glm::vec3 color{1.0f};
-  float intensity = 1.0f;       // lux (directional) or candela (point/spot)
-  glm::vec3 position{0.0f};     // world, point/spot
+  float intensity = 1.0f;         // lux (directional) or candela (point/spot)
+  glm::vec3 position{0.0f};       // world, point/spot
   glm::vec3 direction{0, 0, -1};  // world, direction the light travels
-  float range = 0.0f;           // 0 = infinite
-  float inner_cone = 0.0f;      // radians, spot
-  float outer_cone = 0.785398f; // radians, spot
+  float range = 0.0f;             // 0 = infinite
+  float inner_cone = 0.0f;        // radians, spot
+  float outer_cone = 0.785398f;   // radians, spot
 };
 
 // A landmark anchored on the mesh: it moves with the surface.
 struct LandmarkAnchor {
-  uint32_t triangle = 0;       // index into the merged triangle list
+  uint32_t triangle = 0;           // index into the merged triangle list
   glm::vec3 barycentric{1, 0, 0};  // weights of the triangle's 3 vertices
-  std::string region;          // "jaw", "eyebrows", "eyes", "nose", "mouth"
-  std::string name;            // e.g. "mouth_inner_upper_3"
+  std::string region;              // "jaw", "eyebrows", "eyes", "nose", "mouth"
+  std::string name;                // e.g. "mouth_inner_upper_3"
 };
 
 // One layer of the texture basis: a linear-RGB delta added, times the
 // coefficient's weight, to a texture over a rectangle of it (see
 // decoder/README.md for the file format).
 struct TextureBasisLayer {
-  int coefficient = -1;  // index into Avatar::coefficient_names
-  int texture = -1;      // index into Avatar::textures
+  int coefficient = -1;                       // index into Avatar::coefficient_names
+  int texture = -1;                           // index into Avatar::textures
   int x0 = 0, y0 = 0, width = 0, height = 0;  // texel rectangle in the texture
-  std::vector<float> delta;  // width * height * 3, linear RGB
+  std::vector<float> delta;                   // width * height * 3, linear RGB
 };
 
 struct Avatar {
@@ -88,9 +88,9 @@ struct Avatar {
 
   // Merged, world-space mesh at all-zero coefficients.
   std::vector<glm::vec3> positions;
-  std::vector<glm::vec3> normals;  // unit length
-  std::vector<glm::vec2> uvs;      // TEXCOORD_0, (0,0) for primitives without
-  std::vector<uint32_t> indices;   // 3 per triangle
+  std::vector<glm::vec3> normals;           // unit length
+  std::vector<glm::vec2> uvs;               // TEXCOORD_0, (0,0) for primitives without
+  std::vector<uint32_t> indices;            // 3 per triangle
   std::vector<uint32_t> triangle_material;  // per triangle, into `materials`
   std::vector<uint32_t> triangle_object;    // per triangle, glTF node index
 

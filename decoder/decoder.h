@@ -4,20 +4,30 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "decoder/avatar.h"
 #include "decoder/frame.h"
 
 namespace ae {
 
+// Stateless apart from precomputed indices: one Decoder may serve several
+// threads, each decoding into its own Frame.
 class Decoder {
  public:
   // Keeps a reference: `avatar` must outlive the decoder.
   explicit Decoder(const Avatar& avatar);
 
-  // Decodes one coefficient vector into `frame`, reusing its allocations. Cost
-  // grows with the number of non-zero weights (plus an O(changed) undo of the
-  // previous frame's texture layers), not with the coefficient count.
+  // Decodes one coefficient vector into `frame`, reusing its allocations. A
+  // Frame carries bookkeeping for this avatar: reuse it only with decoders of
+  // the same Avatar object (a default-constructed Frame is always fine).
+  //   positions = x0 + sum over non-zero w_c of w_c * dx_c (coefficient order),
+  //   normals   = normalize(n0 + sum w_c dn_c) on the vertices normal deltas
+  //               touch, n0 bit-exactly elsewhere,
+  //   textures  = clamp(tex0 + sum w_c dtex_c, 0, 1) over the basis layers'
+  //               rectangles; textures no layer touches stay empty in the frame.
+  // Cost: O(vertices) copy plus O(non-zero targets' sizes), plus restoring the
+  // rectangles of the layers applied last time and now (frame.applied_layers).
   // `count` must equal avatar.coefficient_count(); a mismatch or a non-finite
   // weight throws ae::Error(kInput) naming `context`, the frame and column.
   void Decode(const float* weights, size_t count, Frame* frame,
@@ -29,6 +39,10 @@ class Decoder {
 
  private:
   const Avatar& avatar_;
+  // Basis layer indices per coefficient, ascending.
+  std::vector<std::vector<int>> layers_of_coefficient_;
+  // Textures some basis layer changes (and that have pixels), ascending.
+  std::vector<int> basis_textures_;
 };
 
 }  // namespace ae

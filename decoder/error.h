@@ -19,8 +19,7 @@ class Error : public std::runtime_error {
     kIo,        // a file that cannot be found, read or written
     kInternal,  // a bug or a library failure we did not expect
   };
-  Error(Kind kind, const std::string& message)
-      : std::runtime_error(message), kind_(kind) {}
+  Error(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
   Kind kind() const { return kind_; }
 
  private:

@@ -1,6 +1,7 @@
 // One decoded frame: the avatar's mesh and textures at a coefficient vector.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -21,6 +22,9 @@ struct Frame {
   // Decoder bookkeeping so the next decode into this frame only undoes and
   // redoes what changed: basis layers applied with their weights.
   std::vector<std::pair<int, float>> applied_layers;
+  // Decoder scratch, one flag per vertex, all zero between decodes: marks
+  // vertices whose normal must be renormalised.
+  std::vector<unsigned char> normal_dirty;
 };
 
 // The texture to shade with: the frame's when the basis touched it, else the

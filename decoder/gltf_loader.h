@@ -17,7 +17,8 @@ struct LoadOptions {
 // Loads any glTF 2.0 file with morph targets (see decoder/README.md for what is
 // supported). Throws ae::Error (kIo for a missing/unreadable file, kInput for a
 // malformed or unsupported one) whose message names the file and the field,
-// e.g. "head.gltf: accessors[3].componentType 5130 (DOUBLE): not allowed for POSITION".
+// e.g. "head.gltf: meshes[0].primitives[1].attributes.POSITION (accessors[4]): type VEC2,
+// expected VEC3". Loading is single-threaded and deterministic.
 Avatar LoadAvatar(const std::string& path, const LoadOptions& options = {});
 
 }  // namespace ae

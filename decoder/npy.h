@@ -28,6 +28,7 @@ NpyArray ReadCoefficientSequence(const std::string& path);
 // Writes a float32 C-order array atomically (temporary file + rename).
 void WriteNpy(const std::string& path, const std::vector<size_t>& shape, const float* data);
 // Same for uint8 ('|u1'), used for visibility masks.
-void WriteNpyU8(const std::string& path, const std::vector<size_t>& shape, const unsigned char* data);
+void WriteNpyU8(const std::string& path, const std::vector<size_t>& shape,
+                const unsigned char* data);
 
 }  // namespace ae

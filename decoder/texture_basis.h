@@ -27,8 +27,9 @@ std::vector<TextureBasisLayer> ReadTextureBasis(const std::string& path, const A
 // window = (0, 0) .. (texture_width - 1, texture_height - 1). `layer.texture`
 // is not stored (the glTF's extras.avatar_eval.textureBasis.texture says which
 // texture the file changes). Throws ae::Error(kUsage) for an empty layer list,
-// a coefficient index outside coefficient_names, a rectangle outside the
-// texture or a delta of the wrong size; kIo when the file cannot be written.
+// a coefficient index outside coefficient_names or used by two layers (EXR
+// part names are unique), a rectangle outside the texture or a delta of the
+// wrong size; kIo when the file cannot be written.
 //
 // Example (asset generator):
 //   TextureBasisLayer l;

@@ -1,0 +1,12 @@
+#include "decoder/avatar.h"
+
+namespace ae {
+
+int Avatar::coefficient_index(const std::string& name) const {
+  for (size_t i = 0; i < coefficient_names.size(); ++i) {
+    if (coefficient_names[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace ae

@@ -1,0 +1,158 @@
+#include "decoder/decoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "decoder/error.h"
+
+namespace ae {
+namespace {
+
+// Copies layer `l`'s rectangle of `base` into `dst` (same size and channels).
+void RestoreRect(const TextureBasisLayer& l, const Texture& base, Texture* dst) {
+  const size_t ch = static_cast<size_t>(base.channels);
+  for (int y = l.y0; y < l.y0 + l.height; ++y) {
+    const size_t off = (static_cast<size_t>(y) * base.width + l.x0) * ch;
+    std::memcpy(dst->data.data() + off, base.data.data() + off, l.width * ch * sizeof(float));
+  }
+}
+
+void AddRect(const TextureBasisLayer& l, float w, Texture* dst) {
+  const size_t ch = static_cast<size_t>(dst->channels);
+  for (int y = 0; y < l.height; ++y) {
+    float* row = dst->data.data() + (static_cast<size_t>(y + l.y0) * dst->width + l.x0) * ch;
+    const float* d = l.delta.data() + static_cast<size_t>(y) * l.width * 3;
+    for (int x = 0; x < l.width; ++x) {
+      for (int c = 0; c < 3; ++c) row[x * ch + c] += w * d[x * 3 + c];
+    }
+  }
+}
+
+void ClampRect(const TextureBasisLayer& l, Texture* dst) {
+  const size_t ch = static_cast<size_t>(dst->channels);
+  for (int y = 0; y < l.height; ++y) {
+    float* row = dst->data.data() + (static_cast<size_t>(y + l.y0) * dst->width + l.x0) * ch;
+    for (int x = 0; x < l.width; ++x) {
+      for (int c = 0; c < 3; ++c) row[x * ch + c] = std::min(1.0f, std::max(0.0f, row[x * ch + c]));
+    }
+  }
+}
+
+std::string FramePrefix(const std::string& context, long frame_index) {
+  return frame_index >= 0 ? context + ": frame " + std::to_string(frame_index) : context;
+}
+
+}  // namespace
+
+Decoder::Decoder(const Avatar& avatar) : avatar_(avatar) {
+  layers_of_coefficient_.resize(avatar.coefficient_names.size());
+  std::vector<bool> used(avatar.textures.size(), false);
+  for (size_t i = 0; i < avatar.texture_basis.size(); ++i) {
+    const TextureBasisLayer& l = avatar.texture_basis[i];
+    if (l.coefficient < 0 || l.coefficient >= avatar.coefficient_count() || l.texture < 0 ||
+        l.texture >= static_cast<int>(avatar.textures.size()))
+      throw InternalError(avatar.source + ": texture_basis[" + std::to_string(i) +
+                          "]: coefficient " + std::to_string(l.coefficient) + " or texture " +
+                          std::to_string(l.texture) + " out of range");
+    const Texture& t = avatar.textures[l.texture];
+    if (t.width == 0) continue;  // images not loaded: nothing to change
+    if (l.x0 < 0 || l.y0 < 0 || l.x0 + l.width > t.width || l.y0 + l.height > t.height ||
+        l.delta.size() != static_cast<size_t>(l.width) * l.height * 3 || t.channels < 3)
+      throw InternalError(avatar.source + ": texture_basis[" + std::to_string(i) +
+                          "]: rectangle or delta size does not fit texture " +
+                          std::to_string(l.texture));
+    layers_of_coefficient_[l.coefficient].push_back(static_cast<int>(i));
+    used[l.texture] = true;
+  }
+  for (size_t t = 0; t < used.size(); ++t)
+    if (used[t]) basis_textures_.push_back(static_cast<int>(t));
+}
+
+void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std::string& context,
+                     long frame_index) const {
+  const size_t d = avatar_.coefficient_names.size();
+  if (count != d)
+    throw InputError(FramePrefix(context, frame_index) + ": " + std::to_string(count) +
+                     " coefficients, but avatar " + avatar_.source + " has " + std::to_string(d));
+  for (size_t c = 0; c < d; ++c) {
+    if (!std::isfinite(weights[c]))
+      throw InputError(FramePrefix(context, frame_index) + ", column " + std::to_string(c) + " ('" +
+                       avatar_.coefficient_names[c] + "'): value " + std::to_string(weights[c]) +
+                       " is not finite");
+  }
+
+  frame->positions.assign(avatar_.positions.begin(), avatar_.positions.end());
+  frame->normals.assign(avatar_.normals.begin(), avatar_.normals.end());
+  if (frame->normal_dirty.size() != avatar_.positions.size())
+    frame->normal_dirty.assign(avatar_.positions.size(), 0);
+
+  bool any_normal = false;
+  for (size_t c = 0; c < d; ++c) {
+    const float w = weights[c];
+    if (w == 0.0f) continue;
+    const MorphTarget& t = avatar_.targets[c];
+    for (size_t i = 0; i < t.vertices.size(); ++i)
+      frame->positions[t.vertices[i]] += w * t.d_position[i];
+    if (!t.d_normal.empty()) {
+      any_normal = true;
+      for (size_t i = 0; i < t.vertices.size(); ++i) {
+        frame->normals[t.vertices[i]] += w * t.d_normal[i];
+        frame->normal_dirty[t.vertices[i]] = 1;
+      }
+    }
+  }
+  if (any_normal) {
+    for (size_t c = 0; c < d; ++c) {
+      const MorphTarget& t = avatar_.targets[c];
+      if (weights[c] == 0.0f || t.d_normal.empty()) continue;
+      for (uint32_t v : t.vertices) {
+        if (!frame->normal_dirty[v]) continue;
+        frame->normal_dirty[v] = 0;
+        const float len = glm::length(frame->normals[v]);
+        // A normal cancelled to zero keeps the rest normal rather than NaN.
+        frame->normals[v] = len > 0.0f ? frame->normals[v] / len : avatar_.normals[v];
+      }
+    }
+  }
+
+  if (basis_textures_.empty()) return;
+  if (frame->textures.size() != avatar_.textures.size()) {
+    frame->textures.assign(avatar_.textures.size(), Texture{});
+    frame->applied_layers.clear();
+  }
+  for (int t : basis_textures_) {
+    if (frame->textures[t].width == 0) frame->textures[t] = avatar_.textures[t];
+  }
+  std::vector<std::pair<int, float>> now;
+  for (size_t c = 0; c < d; ++c) {
+    if (weights[c] == 0.0f) continue;
+    for (int l : layers_of_coefficient_[c]) now.emplace_back(l, weights[c]);
+  }
+  if (now == frame->applied_layers) return;  // same layers, same weights: texture is current
+  for (const auto& lw : frame->applied_layers) {
+    const TextureBasisLayer& l = avatar_.texture_basis[lw.first];
+    RestoreRect(l, avatar_.textures[l.texture], &frame->textures[l.texture]);
+  }
+  for (const auto& lw : now) {
+    const TextureBasisLayer& l = avatar_.texture_basis[lw.first];
+    RestoreRect(l, avatar_.textures[l.texture], &frame->textures[l.texture]);
+  }
+  for (const auto& lw : now) {
+    const TextureBasisLayer& l = avatar_.texture_basis[lw.first];
+    AddRect(l, lw.second, &frame->textures[l.texture]);
+  }
+  for (const auto& lw : now) {
+    const TextureBasisLayer& l = avatar_.texture_basis[lw.first];
+    ClampRect(l, &frame->textures[l.texture]);
+  }
+  frame->applied_layers = std::move(now);
+}
+
+Frame Decoder::Decode(const std::vector<float>& weights) const {
+  Frame f;
+  Decode(weights.data(), weights.size(), &f);
+  return f;
+}
+
+}  // namespace ae
