@@ -1,5 +1,6 @@
 #include "pipeline/render_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 

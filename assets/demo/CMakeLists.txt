@@ -1,6 +1,6 @@
 # Demo sequences, generated at build time into ${AE_ASSET_BUILD_DIR}/demo.
 add_executable(ae_make_expression_sweep make_expression_sweep.cpp)
-target_link_libraries(ae_make_expression_sweep PRIVATE ae_decoder ae_warnings)
+target_link_libraries(ae_make_expression_sweep PRIVATE ae_assets ae_decoder ae_warnings)
 
 set(AE_SWEEP ${AE_ASSET_BUILD_DIR}/demo/expression_sweep.npy)
 add_custom_command(

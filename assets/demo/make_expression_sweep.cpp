@@ -10,35 +10,16 @@
 #include <utility>
 #include <vector>
 
+#include "assets/arkit.h"
 #include "decoder/error.h"
 #include "decoder/npy.h"
 
 namespace {
 
-// ARKit-52 names in the avatars' coefficient order (assets/README.md).
-const char* const kNames[] = {"eyeBlinkLeft",      "eyeLookDownLeft",    "eyeLookInLeft",
-                              "eyeLookOutLeft",    "eyeLookUpLeft",      "eyeSquintLeft",
-                              "eyeWideLeft",       "eyeBlinkRight",      "eyeLookDownRight",
-                              "eyeLookInRight",    "eyeLookOutRight",    "eyeLookUpRight",
-                              "eyeSquintRight",    "eyeWideRight",       "jawForward",
-                              "jawLeft",           "jawRight",           "jawOpen",
-                              "mouthClose",        "mouthFunnel",        "mouthPucker",
-                              "mouthLeft",         "mouthRight",         "mouthSmileLeft",
-                              "mouthSmileRight",   "mouthFrownLeft",     "mouthFrownRight",
-                              "mouthDimpleLeft",   "mouthDimpleRight",   "mouthStretchLeft",
-                              "mouthStretchRight", "mouthRollLower",     "mouthRollUpper",
-                              "mouthShrugLower",   "mouthShrugUpper",    "mouthPressLeft",
-                              "mouthPressRight",   "mouthLowerDownLeft", "mouthLowerDownRight",
-                              "mouthUpperUpLeft",  "mouthUpperUpRight",  "browDownLeft",
-                              "browDownRight",     "browInnerUp",        "browOuterUpLeft",
-                              "browOuterUpRight",  "cheekPuff",          "cheekSquintLeft",
-                              "cheekSquintRight",  "noseSneerLeft",      "noseSneerRight",
-                              "tongueOut"};
-constexpr int kCount = sizeof(kNames) / sizeof(kNames[0]);
-
 int Index(const std::string& name) {
-  for (int i = 0; i < kCount; ++i)
-    if (name == kNames[i]) return i;
+  const std::vector<std::string>& names = ae::assets::ArkitNames();
+  for (size_t i = 0; i < names.size(); ++i)
+    if (name == names[i]) return static_cast<int>(i);
   throw ae::InternalError("expression sweep: unknown coefficient " + name);
 }
 
@@ -51,7 +32,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s OUT.npy\n", argv[0]);
     return 2;
   }
-  static_assert(kCount == 52, "ARKit has 52 blendshapes");
   const std::vector<Expression> sweep = {
       {{"jawOpen", 1.0f}},
       {{"jawOpen", 0.8f}, {"mouthClose", 0.8f}},
@@ -76,7 +56,7 @@ int main(int argc, char** argv) {
   };
   constexpr int kFramesPer = 50;  // 0.5 s at 100 Hz: ease in and out
   const int frames = static_cast<int>(sweep.size()) * kFramesPer + kFramesPer;
-  std::vector<float> data(static_cast<size_t>(frames) * kCount, 0.0f);
+  std::vector<float> data(static_cast<size_t>(frames) * ae::assets::kArkitCount, 0.0f);
   try {
     for (size_t e = 0; e < sweep.size(); ++e)
       for (int f = 0; f < kFramesPer; ++f) {
@@ -84,9 +64,11 @@ int main(int argc, char** argv) {
         const double s = std::sin(M_PI * (f + 0.5) / kFramesPer);
         const float w = static_cast<float>(s * s);
         for (const auto& [name, value] : sweep[e])
-          data[(e * kFramesPer + f) * kCount + Index(name)] = value * w;
+          data[(e * kFramesPer + f) * ae::assets::kArkitCount + Index(name)] = value * w;
       }
-    ae::WriteNpy(argv[1], {static_cast<size_t>(frames), static_cast<size_t>(kCount)}, data.data());
+    ae::WriteNpy(argv[1],
+                 {static_cast<size_t>(frames), static_cast<size_t>(ae::assets::kArkitCount)},
+                 data.data());
   } catch (const ae::Error& err) {
     std::fprintf(stderr, "ae_make_expression_sweep: %s\n", err.what());
     return 4;

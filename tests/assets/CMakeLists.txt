@@ -1,1 +1,15 @@
 # Tests for assets/ (see tests/CMakeLists.txt for ae_add_test).
+ae_add_test(NAME assets_library_test SOURCES assets_library_test.cpp LIBS ae_assets)
+add_dependencies(assets_library_test avatars)
+
+ae_add_test(NAME builtin_avatar_test SOURCES builtin_avatar_test.cpp
+  LIBS ae_assets ae_render nlohmann_json::nlohmann_json)
+add_dependencies(builtin_avatar_test avatars)
+
+ae_add_test(NAME avatar_generator_test SOURCES generator_test.cpp LIBS ae_root)
+target_compile_definitions(avatar_generator_test PRIVATE AE_GENERATOR="$<TARGET_FILE:ae_make_avatars>")
+add_dependencies(avatar_generator_test avatars)
+
+ae_add_test(NAME haar_face_test SOURCES haar_face_test.cpp
+  LIBS ae_assets ae_render ${OpenCV_LIBS} nlohmann_json::nlohmann_json LABEL slow)
+add_dependencies(haar_face_test avatars)

@@ -1,0 +1,51 @@
+// Assembles one identity: surfaces with targets, landmark anchors, camera and
+// lights. Pure computation; writing files is gltf_export / texture_painter.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include "assets/generator/head_shape.h"
+#include "assets/generator/identity.h"
+#include "assets/generator/skin_rig.h"
+#include "assets/generator/surface.h"
+
+namespace ae::assets {
+
+struct Anchor {
+  int surface = 0;        // index into BuiltAvatar::surfaces
+  uint32_t triangle = 0;  // triangle of that surface
+  glm::dvec3 barycentric{1, 0, 0};
+  std::string name, region;
+};
+
+struct NodePose {
+  glm::dvec3 translation{0.0};
+  glm::dquat rotation{1, 0, 0, 0};
+};
+
+struct BuiltLight {
+  std::string name;
+  NodePose pose;  // directional: travels along the node's -Z
+  glm::dvec3 color{1.0};
+  double intensity = 1.0;
+};
+
+struct BuiltAvatar {
+  Identity identity;
+  std::unique_ptr<HeadShape> head;
+  std::unique_ptr<SkinRig> skin;  // kept for the texture painter
+  std::vector<Surface> surfaces;  // [0] = head skin + lips
+  std::vector<Anchor> landmarks;  // in LandmarkScheme() order
+  NodePose camera;
+  double yfov = 0.55;  // radians
+  std::vector<BuiltLight> lights;
+};
+
+BuiltAvatar BuildAvatar(const Identity& id);
+
+}  // namespace ae::assets
