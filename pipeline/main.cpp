@@ -11,6 +11,7 @@
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "pipeline/avatar_info.h"
+#include "pipeline/contact_sheet.h"
 #include "pipeline/exit_codes.h"
 #include "pipeline/render_job.h"
 
@@ -64,6 +65,19 @@ int main(int argc, char** argv) {
   CLI::App* info_cmd = app.add_subcommand("info", "Describe an avatar");
   AddAvatarOption(info_cmd, &info_avatar);
 
+  // contact-sheet
+  ae::ContactSheetOptions sheet;
+  CLI::App* sheet_cmd = app.add_subcommand(
+      "contact-sheet", "One PNG: avatars (rows) x expressions (columns), rendered");
+  sheet_cmd->add_option("--avatar", sheet.avatars,
+                        "Avatar names or paths (repeatable; default: every built-in)");
+  sheet_cmd->add_option("--downscale", sheet.downscale, "Cell = 960x640 render / this factor")
+      ->capture_default_str();
+  sheet_cmd->add_option("--spp", sheet.spp, "Samples per pixel: 1, 4 or 16")->capture_default_str();
+  sheet_cmd->add_option("--threads", sheet.threads, "Threads (0 = all cores)")
+      ->capture_default_str();
+  sheet_cmd->add_option("--out", sheet.out, "Output .png")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -85,6 +99,9 @@ int main(int argc, char** argv) {
       const ae::RenderJobResult r = ae::RunRenderJob(render);
       std::fprintf(stderr, "rendered %ld frames to %s in %.2f s (%.1f frames/s)\n", r.frames,
                    render.out_dir.c_str(), r.seconds, r.frames / r.seconds);
+    } else if (*sheet_cmd) {
+      const auto [w, h] = ae::WriteContactSheet(sheet);
+      std::fprintf(stderr, "wrote %s (%dx%d)\n", sheet.out.c_str(), w, h);
     } else if (*info_cmd) {
       std::cout << ae::DescribeAvatar(ae::LoadAvatar(ae::ResolveAvatar(info_avatar)));
     }

@@ -24,5 +24,6 @@ endfunction()
 
 add_subdirectory(decoder)
 add_subdirectory(render)
+add_subdirectory(landmarks)
 add_subdirectory(assets)
 add_subdirectory(pipeline)

@@ -1,0 +1,72 @@
+#include "pipeline/staged_output.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "decoder/error.h"
+
+namespace fs = std::filesystem;
+
+namespace ae {
+namespace {
+
+fs::path Fresh(const std::string& name) {
+  fs::path p = fs::path(AE_TEST_TMP_DIR) / name;
+  fs::remove_all(p);
+  return p;
+}
+
+size_t CountEntries(const fs::path& dir) {
+  size_t n = 0;
+  for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++n;
+  return n;
+}
+
+TEST(StagedOutput, FilesAppearOnlyOnCommit) {
+  const fs::path dir = Fresh("staged_commit");
+  {
+    StagedOutput out(dir.string());
+    std::ofstream(out.Path("a.txt")) << "a";
+    std::ofstream(out.Path("b.txt")) << "b";
+    EXPECT_FALSE(fs::exists(dir / "a.txt"));
+    out.Commit();
+  }
+  EXPECT_TRUE(fs::exists(dir / "a.txt"));
+  EXPECT_TRUE(fs::exists(dir / "b.txt"));
+  EXPECT_EQ(CountEntries(dir), 2u);  // staging folder removed
+}
+
+TEST(StagedOutput, AbandonedRunLeavesFolderUntouched) {
+  const fs::path dir = Fresh("staged_abandon");
+  fs::create_directories(dir);
+  std::ofstream(dir / "old.txt") << "old";
+  try {
+    StagedOutput out(dir.string());
+    std::ofstream(out.Path("old.txt")) << "new";
+    throw InputError("frame 3: bad");
+  } catch (const Error&) {
+  }
+  EXPECT_EQ(CountEntries(dir), 1u);
+  std::ifstream in(dir / "old.txt");
+  std::string s;
+  in >> s;
+  EXPECT_EQ(s, "old");
+}
+
+TEST(StagedOutput, UncreatableFolderIsAnIoError) {
+  const fs::path file = Fresh("staged_blocker");
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << "x";  // a file where a folder should go
+  try {
+    StagedOutput out((file / "sub").string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kIo);
+    EXPECT_NE(std::string(e.what()).find("staged_blocker/sub"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace ae
