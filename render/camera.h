@@ -20,8 +20,9 @@ class CameraModel {
   CameraModel(const Camera& camera, int width, int height);
 
   // World-space ray through image point (px, py) (continuous pixel units):
-  // origin = camera position, direction = unit length. Inline because the
-  // renderer generates its primary rays with exactly this code.
+  // origin = camera position, direction = unit length. The renderer's primary
+  // rays repeat this arithmetic operation for operation (from ray_d0() etc.),
+  // so they are the same rays.
   void Ray(float px, float py, glm::vec3* origin, glm::vec3* direction) const {
     *origin = position_;
     *direction = glm::normalize(dir00_ + px * dir_dx_ + py * dir_dy_);
@@ -37,6 +38,10 @@ class CameraModel {
   const glm::vec3& position() const { return position_; }
   // Unit view axis (world space): the camera's local -Z.
   const glm::vec3& forward() const { return forward_; }
+  // Ray() before normalisation: direction(px, py) = ray_d0() + px * ray_dpx() + py * ray_dpy().
+  const glm::vec3& ray_d0() const { return dir00_; }
+  const glm::vec3& ray_dpx() const { return dir_dx_; }
+  const glm::vec3& ray_dpy() const { return dir_dy_; }
   float znear() const { return znear_; }
   float zfar() const { return zfar_; }  // 0 = infinite
 

@@ -19,11 +19,16 @@ struct Image {
 
   // AOVs, from the pixel's first sample (the one nearest the pixel centre), so
   // they are consistent with each other. Empty when not requested.
-  std::vector<float> depth;         // camera-space distance along the view axis, metres; +inf = background
-  std::vector<float> normal;        // 3 per pixel, world-space shading normal; 0 = background
-  std::vector<uint32_t> object_id;  // glTF node index (Avatar::triangle_object); kNoHit = background
-  std::vector<uint32_t> prim_id;    // triangle index in the merged mesh; kNoHit = background
-  std::vector<float> barycentric;   // 2 per pixel: Embree (u, v) on prim_id
+  // Camera-space distance along the view axis, metres; +inf = background.
+  std::vector<float> depth;
+  // 3 per pixel, world-space unit shading normal facing the camera; 0 = background.
+  std::vector<float> normal;
+  // glTF node index (Avatar::triangle_object); kNoHit = background.
+  std::vector<uint32_t> object_id;
+  // Triangle index in the merged mesh; kNoHit = background.
+  std::vector<uint32_t> prim_id;
+  // 2 per pixel: Embree (u, v) on prim_id, hit = (1-u-v) v0 + u v1 + v v2; 0 = background.
+  std::vector<float> barycentric;
 
   size_t pixel_count() const { return static_cast<size_t>(width) * height; }
 };

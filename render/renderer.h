@@ -14,7 +14,8 @@
 //       + ks * sum_l E_l max(0, N.L) max(0, N.H)^n
 //   with H = normalize(L + V), ks = mix(RenderOptions::specular, base, metallic),
 //   n = 2 / alpha^2 - 2, alpha = max(roughness^2, 0.01) (Blinn-Phong exponent
-//   matching a GGX/Beckmann width alpha). The 1/pi of the Lambert BRDF is folded
+//   matching a GGX/Beckmann width alpha; x^n is evaluated as exp2(n log2 x)
+//   with polynomials, absolute error < 2e-7). The 1/pi of the Lambert BRDF is folded
 //   into the light units: a white surface facing a directional light of
 //   intensity 1 reaches 1 + ambient. With `shadows`, E_l is 0 where a shadow
 //   ray towards the light hits the mesh. Rays that miss get `background`.
@@ -22,6 +23,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "decoder/avatar.h"
 #include "decoder/frame.h"
@@ -36,17 +38,27 @@ struct RenderOptions {
   // Samples per pixel: 1, 4 or 16 on a fixed stratified pattern (1: the pixel
   // centre; 4: a 2x2 grid, 16: a 4x4 grid, each cell with a fixed jitter).
   int spp = 1;
-  int threads = 0;          // 0 = all hardware threads; the image does not depend on it
-  bool shadows = false;     // shadow rays towards every light
-  bool aovs = true;         // fill depth/normal/ids/barycentric
-  float ambient = 0.25f;    // ambient term, times base colour
-  float specular = 0.25f;   // Blinn-Phong specular weight for dielectrics
+  int threads = 0;         // 0 = all hardware threads; the image does not depend on it
+  bool shadows = false;    // shadow rays towards every light
+  bool aovs = true;        // fill depth/normal/ids/barycentric
+  float ambient = 0.25f;   // ambient term, times base colour
+  float specular = 0.25f;  // Blinn-Phong specular weight for dielectrics
   float background[3] = {0.0f, 0.0f, 0.0f};  // linear RGB
 
   // Empty when valid, else one line naming the field, e.g.
   // "RenderOptions.spp = 3: must be 1, 4 or 16".
   std::string Validate() const;
 };
+
+// The fixed sub-pixel sample positions for `spp` (1, 4 or 16) in the order
+// they are traced: offsets in [0, 1)^2 from the pixel's top-left corner
+// (sample k of pixel (x, y) is at (x + o.x, y + o.y)). Throws
+// ae::Error(kUsage) for other counts.
+std::vector<glm::vec2> SamplePattern(int spp);
+
+// Index into SamplePattern(spp) of the sample the AOVs come from: the one
+// nearest the pixel centre.
+int AovSampleIndex(int spp);
 
 // Per-frame cost, milliseconds (wall clock).
 struct RenderTimings {
@@ -68,7 +80,8 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Refits the BVH to the frame's positions and renders it. `image` is reused
+  // Refits the BVH to the frame's positions and renders it (parallel inside;
+  // one Render at a time per Renderer). `image` is reused
   // (resized to the render size; AOV arrays emptied when options.aovs is off).
   // Throws ae::Error(kInput) when the frame's positions or normals do not have
   // the avatar's vertex count.

@@ -1,1 +1,18 @@
 # Tests for render/ (see tests/CMakeLists.txt for ae_add_test).
+add_library(ae_render_test_scenes STATIC test_scenes.cpp)
+target_link_libraries(ae_render_test_scenes PUBLIC ae_decoder PRIVATE ae_warnings)
+
+ae_add_test(NAME render_camera_test SOURCES camera_test.cpp
+  LIBS ae_render ae_render_test_scenes)
+ae_add_test(NAME render_renderer_test SOURCES renderer_test.cpp
+  LIBS ae_render ae_render_test_scenes)
+ae_add_test(NAME render_image_io_test SOURCES image_io_test.cpp
+  LIBS ae_render OpenEXR::OpenEXR)
+ae_add_test(NAME render_golden_test SOURCES golden_test.cpp
+  LIBS ae_render ae_render_test_scenes)
+
+if(AE_BUILD_BENCHMARKS)
+  # Not a ctest test: run it by hand (see render_benchmark.cpp).
+  add_executable(render_benchmark render_benchmark.cpp)
+  target_link_libraries(render_benchmark PRIVATE ae_render ae_warnings benchmark::benchmark)
+endif()

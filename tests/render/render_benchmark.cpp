@@ -1,0 +1,202 @@
+// Renderer throughput on a head-sized procedural avatar at 960x640.
+//
+//   <build>/tests/render/render_benchmark [--benchmark_filter=...]
+//
+// Scene: a deformed ellipsoid "head" (16 x 22 x 19 cm) of 31,328 triangles
+// (16,107 vertices) seen from 42 cm: it spans the full image height and covers
+// about 47% of the pixels (the `coverage` counter). 50 sparse morph targets
+// (each moving a 3 cm patch, the `target_vertices` counter is their mean
+// size), a 1024x1024 RGB texture, a directional key and a point fill light.
+// Every iteration decodes a new coefficient vector with ae::Decoder
+// (x0 + sum_c w_c dx_c over the sparse targets, normals renormalised) and
+// renders it. Counters, milliseconds per frame (mean over iterations):
+//   decode_ms, bvh_ms (vertex copy + refit), trace_shade_ms, frame_ms (sum),
+// fps = 1000 / frame_ms and render_fps = 1000 / (bvh_ms + trace_shade_ms).
+// Arguments: spp / threads / aovs / shadows. The machine is shared, so run
+// with --benchmark_repetitions=N and read the best (least disturbed) run.
+// With AE_RENDER_BENCHMARK_PNG=<dir>, each configuration's last frame is
+// written there as a PNG (to look at the scene).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "decoder/decoder.h"
+#include "render/image_io.h"
+#include "render/renderer.h"
+
+namespace ae {
+namespace {
+
+constexpr int kSegments = 176;
+constexpr int kRings = 90;
+constexpr int kTargets = 50;
+
+Avatar MakeHead() {
+  Avatar a;
+  a.source = "procedural_head";
+  const double pi = 3.14159265358979323846;
+  const glm::vec3 radii(0.080f, 0.110f, 0.095f);
+  auto surface = [&](double theta, double phi) {
+    glm::dvec3 s(std::sin(theta) * std::sin(phi), std::cos(theta),
+                 std::sin(theta) * std::cos(phi));  // phi = 0 faces +Z (camera)
+    double r = 1.0;
+    // A nose bump, brow ridge and cheeks so the surface is not a plain ellipsoid.
+    r += 0.18 * std::exp(-(std::pow(phi / 0.18, 2) + std::pow((theta - 1.55) / 0.25, 2)));
+    r += 0.05 * std::exp(-(std::pow(phi / 0.8, 2) + std::pow((theta - 1.15) / 0.08, 2)));
+    r += 0.03 * std::sin(7 * phi) * std::sin(5 * theta);
+    return glm::dvec3(radii) * (s * r);
+  };
+  for (int j = 0; j <= kRings; ++j) {
+    for (int i = 0; i <= kSegments; ++i) {
+      const double theta = pi * j / kRings, phi = 2 * pi * i / kSegments - pi;
+      const glm::dvec3 p = surface(theta, phi);
+      const double e = 1e-4;
+      glm::dvec3 n = glm::cross(surface(theta, phi + e) - surface(theta, phi - e),
+                                surface(theta + e, phi) - surface(theta - e, phi));
+      if (glm::length(n) < 1e-12 || j == 0 || j == kRings) n = glm::dvec3(0, j == 0 ? 1 : -1, 0);
+      n = glm::normalize(n);
+      if (glm::dot(n, p) < 0) n = -n;
+      a.positions.push_back(glm::vec3(p));
+      a.normals.push_back(glm::vec3(n));
+      a.uvs.push_back(glm::vec2(float(i) / kSegments, float(j) / kRings));
+    }
+  }
+  const int row = kSegments + 1;
+  for (int j = 0; j < kRings; ++j)
+    for (int i = 0; i < kSegments; ++i) {
+      const uint32_t p = j * row + i, q = p + 1, r = p + row, s = r + 1;
+      if (j != 0) a.indices.insert(a.indices.end(), {p, r, q});
+      if (j != kRings - 1) a.indices.insert(a.indices.end(), {q, r, s});
+    }
+  a.triangle_material.assign(a.indices.size() / 3, 0);
+  a.triangle_object.assign(a.indices.size() / 3, 0);
+
+  Texture t;
+  t.width = t.height = 1024;
+  t.channels = 3;
+  t.name = "skin";
+  t.data.resize(1024 * 1024 * 3);
+  for (int y = 0; y < 1024; ++y)
+    for (int x = 0; x < 1024; ++x) {
+      const float n = 0.5f + 0.25f * std::sin(x * 0.31f) * std::cos(y * 0.27f) +
+                      0.25f * std::sin((x + 2 * y) * 0.043f);
+      float* c = &t.data[(size_t(y) * 1024 + x) * 3];
+      c[0] = 0.55f + 0.2f * n;
+      c[1] = 0.35f + 0.15f * n;
+      c[2] = 0.28f + 0.1f * n;
+    }
+  a.textures.push_back(std::move(t));
+  Material m;
+  m.base_color_texture = 0;
+  m.roughness = 0.55f;
+  a.materials.push_back(m);
+
+  // 50 sparse targets on the front of the face (golden-angle spiral).
+  for (int c = 0; c < kTargets; ++c) {
+    const double k = (c + 0.5) / kTargets;
+    const double theta = 0.9 + 1.3 * k, phi = std::fmod(c * 2.399963, 2.4) - 1.2;
+    const glm::vec3 centre = glm::vec3(surface(theta, phi));
+    MorphTarget target;
+    for (uint32_t v = 0; v < a.positions.size(); ++v) {
+      const float d = glm::length(a.positions[v] - centre);
+      if (d > 0.03f) continue;
+      const float f = 0.5f + 0.5f * std::cos(3.14159265f * d / 0.03f);
+      target.vertices.push_back(v);
+      target.d_position.push_back(0.006f * f * a.normals[v] +
+                                  0.002f * f * glm::vec3(std::sin(c), std::cos(c), 0.0f));
+      target.d_normal.push_back(0.2f * f * glm::vec3(std::cos(c), std::sin(c), 0.0f));
+    }
+    a.coefficient_names.push_back("target_" + std::to_string(c));
+    a.targets.push_back(std::move(target));
+  }
+
+  Camera cam;
+  cam.yfov = 0.5f;
+  cam.camera_to_world[3] = glm::vec4(0.0f, 0.0f, 0.42f, 1.0f);
+  a.camera = cam;
+  Light key;
+  key.direction = glm::normalize(glm::vec3(-0.4f, -0.3f, -1.0f));
+  key.intensity = 0.9f;
+  Light fill;
+  fill.type = Light::Type::kPoint;
+  fill.position = {0.4f, 0.2f, 0.5f};
+  fill.intensity = 0.12f;
+  a.lights = {key, fill};
+  return a;
+}
+
+const Avatar& Head() {
+  static const Avatar head = MakeHead();
+  return head;
+}
+
+void BM_RenderHead(benchmark::State& state) {
+  const Avatar& head = Head();
+  RenderOptions o;
+  o.spp = static_cast<int>(state.range(0));
+  o.threads = static_cast<int>(state.range(1));
+  o.aovs = state.range(2) != 0;
+  o.shadows = state.range(3) != 0;
+  Renderer renderer(head, o);
+  const Decoder decoder(head);
+  Frame frame;
+  Image image;
+  std::vector<float> w(kTargets);
+  double decode = 0, bvh = 0, trace = 0;
+  long t = 0;
+  size_t hits = 0;
+  for (auto _ : state) {
+    for (int c = 0; c < kTargets; ++c)
+      w[c] = std::max(0.0f, std::sin(0.05f * float(t) + 0.7f * float(c)));
+    ++t;
+    const auto t0 = std::chrono::steady_clock::now();
+    decoder.Decode(w.data(), w.size(), &frame);
+    decode +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    renderer.Render(frame, &image);
+    bvh += renderer.last_timings().bvh_update_ms;
+    trace += renderer.last_timings().trace_shade_ms;
+    benchmark::DoNotOptimize(image.rgb.data());
+  }
+  if (o.aovs)
+    for (uint32_t id : image.prim_id) hits += id != kNoHit;
+  const double n = static_cast<double>(state.iterations());
+  state.counters["decode_ms"] = decode / n;
+  state.counters["bvh_ms"] = bvh / n;
+  state.counters["trace_shade_ms"] = trace / n;
+  state.counters["frame_ms"] = (decode + bvh + trace) / n;
+  state.counters["fps"] = 1000.0 * n / (decode + bvh + trace);
+  state.counters["render_fps"] = 1000.0 * n / (bvh + trace);
+  double target_vertices = 0;
+  for (const MorphTarget& mt : head.targets) target_vertices += mt.vertices.size();
+  state.counters["target_vertices"] = target_vertices / head.targets.size();
+  if (o.aovs) state.counters["coverage"] = double(hits) / image.pixel_count();
+  if (const char* dir = std::getenv("AE_RENDER_BENCHMARK_PNG"))
+    WritePng(std::string(dir) + "/head_spp" + std::to_string(o.spp) + ".png", image);
+  state.SetLabel(std::to_string(head.triangle_count()) + " tris, " +
+                 std::to_string(head.coefficient_count()) + " targets, 960x640");
+}
+
+BENCHMARK(BM_RenderHead)
+    ->ArgNames({"spp", "threads", "aovs", "shadows"})
+    ->Args({1, 1, 1, 0})
+    ->Args({1, 2, 1, 0})
+    ->Args({4, 1, 1, 0})
+    ->Args({4, 2, 1, 0})
+    ->Args({1, 2, 0, 0})
+    ->Args({4, 2, 0, 0})
+    ->Args({1, 2, 1, 1})
+    ->Args({16, 2, 1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+
+}  // namespace
+}  // namespace ae
+
+BENCHMARK_MAIN();
