@@ -21,6 +21,7 @@
 //   ray towards the light hits the mesh. Rays that miss get `background`.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -86,6 +87,13 @@ class Renderer {
   // Throws ae::Error(kInput) when the frame's positions or normals do not have
   // the avatar's vertex count.
   void Render(const Frame& frame, Image* image);
+
+  // Visibility from the camera against the last rendered frame's geometry: for
+  // each world point, 1 when an Embree occlusion ray from the camera centre
+  // hits nothing before the point minus `epsilon` metres (so the surface the
+  // point lies on does not hide it), else 0. Points behind the camera are 0.
+  // Call after Render; before the first Render it tests the neutral mesh.
+  std::vector<uint8_t> Visible(const std::vector<glm::vec3>& points, float epsilon = 5e-4f) const;
 
   const RenderTimings& last_timings() const;
   const RenderOptions& options() const;

@@ -1,0 +1,32 @@
+// Module-private (landmarks/*.cpp only; it exposes cv::Mat): conversions from
+// a linear-RGB render to the 8-bit images the OpenCV stages read.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "render/image.h"
+
+namespace ae {
+
+// 8-bit sRGB BGR (CV_8UC3) of the image rectangle `roi` (clipped by the caller
+// to the image), encoded exactly as the PNG writer would.
+cv::Mat EncodeBgr8(const Image& image, const cv::Rect& roi);
+
+// Gray 8-bit (CV_8UC1) of the image shrunk by an integer `factor`: each output
+// pixel is the mean linear RGB of a factor x factor block, sRGB encoded, then
+// converted with OpenCV's BGR->gray weights. Size floor(W/f) x floor(H/f).
+cv::Mat DownscaledGray8(const Image& image, int factor);
+
+// The region of the image the facemark reads around a face box (x, y, w, h):
+// x in [x - 0.05w, x + 1.05w), y in [y, y + 1.15h), clipped to the image: it
+// holds every landmark of the built-in faces with a margin (the cascade box
+// starts at the brows and ends below the chin). Pixels outside it read as 0
+// both in training and in fitting. Smaller crops are cheaper: FacemarkKazemi
+// copies its input image once per cascade level.
+cv::Rect FacemarkCrop(int x, int y, int w, int h, int image_width, int image_height);
+
+// The intensity FacemarkKazemi reads at a pixel of a CV_8UC3 image:
+// (B + G + R) / 3 in integer arithmetic.
+inline int KazemiIntensity(const cv::Vec3b& bgr) { return (bgr[0] + bgr[1] + bgr[2]) / 3; }
+
+}  // namespace ae

@@ -1,0 +1,123 @@
+// Image landmarks: the landmark tracker of the paper's protocol, run on the
+// rendered pixels alone. An OpenCV Haar cascade finds the face on a downscaled
+// copy of the image; an OpenCV FacemarkKazemi model (an ensemble of regression
+// trees, trained by landmarks/kazemi_trainer.h on our 100-point scheme) fits
+// the landmarks inside the face box. Optional Ceres refinement:
+// landmarks/shape_refiner.h.
+//
+// Not thread-safe: use one detector per thread (OpenCV's cascade and facemark
+// objects keep state). Results do not depend on OpenCV's thread count.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/image.h"
+
+namespace ae {
+
+// A face box in image pixels (integer corners, as the cascade reports them).
+struct FaceBox {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+struct FaceFinderOptions {
+  std::string cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
+  int downscale = 8;  // the cascade runs on a (W/downscale x H/downscale) box-filtered copy
+  double scale_factor = 1.15;  // cascade pyramid step
+  int min_neighbors = 3;
+  // Face box side as a fraction of the image height: faces outside this range
+  // are not searched (the avatar camera frames the head; this bounds the cost).
+  float min_face = 0.5f;
+  float max_face = 0.9f;
+
+  // Empty when valid, else one line naming the field.
+  std::string Validate() const;
+};
+
+// Haar face finding on a linear-RGB Image (8-bit sRGB encoded internally, as a
+// PNG of the render would be).
+class FaceFinder {
+ public:
+  // Throws ae::Error(kIo) when the cascade cannot be loaded, kUsage on bad options.
+  explicit FaceFinder(const FaceFinderOptions& options);
+  ~FaceFinder();
+  FaceFinder(const FaceFinder&) = delete;
+  FaceFinder& operator=(const FaceFinder&) = delete;
+
+  // The largest face (ties: the topmost, then leftmost), in full-image pixels;
+  // false when none is found.
+  bool Find(const Image& image, FaceBox* box);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A second-stage FacemarkKazemi model for one part of the face (e.g. the
+// mouth): it refits `indices` in PartBox of the first stage's points.
+struct PartModel {
+  std::string model;
+  std::vector<int> indices;  // landmark indices, in the part model's point order
+};
+
+// The square box a part model works in: centred on the points' centroid, side
+// 1.5 x their larger extent + 8 px (integer corners). False for no points or
+// non-finite ones. Training and fitting both use it.
+bool PartBox(const float* xy, const std::vector<int>& indices, FaceBox* box);
+
+struct DetectorOptions {
+  std::string model;             // FacemarkKazemi model file (required)
+  std::vector<PartModel> parts;  // optional second stage, applied in order
+  FaceFinderOptions face;
+  // 1: one facemark fit in the cascade's box. 2: a second fit in the box that
+  // best places the model's mean shape on the first fit's points (square box,
+  // least squares), which removes most of the cascade box jitter.
+  int passes = 1;
+  // How the FacemarkKazemi models are evaluated: "native" runs the model
+  // with landmarks/kazemi_model.h (the arithmetic of OpenCV 4.6's fit; same
+  // points to 1e-3 px in landmarks_detector_test and the same bench table, at
+  // ~1/10 of the cost); "opencv" calls cv::face::FacemarkKazemi::fit.
+  std::string evaluator = "native";
+  std::string Validate() const;
+};
+
+// Per-frame cost of the last Detect, milliseconds (wall clock, one thread).
+struct DetectorTimings {
+  double face_ms = 0;     // downscale + sRGB encode + cascade
+  double convert_ms = 0;  // sRGB encoding of the crops for the facemark ("opencv" only)
+  double fit_ms = 0;      // facemark fits (all stages)
+};
+
+class LandmarkDetector {
+ public:
+  // Loads the model; throws ae::Error (kIo missing file, kInput bad model).
+  explicit LandmarkDetector(const DetectorOptions& options);
+  ~LandmarkDetector();
+  LandmarkDetector(const LandmarkDetector&) = delete;
+  LandmarkDetector& operator=(const LandmarkDetector&) = delete;
+
+  // Detects the landmarks of one image: `xy` receives points() (x, y) pairs in
+  // image pixels (render/image.h coordinates). Returns false, leaving `xy`
+  // untouched, when no face is found. `box` (optional) receives the face box.
+  bool Detect(const Image& image, float* xy, FaceBox* box = nullptr);
+
+  int points() const;
+  // "haar+kazemi", or "haar+kazemi+parts" with part models (the detector id
+  // written to sidecars).
+  std::string id() const;
+  // FNV-1a 64-bit hash of the model file, 16 hex digits (then "+HASH" per
+  // part model).
+  const std::string& model_hash() const;
+  const DetectorTimings& last_timings() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// FNV-1a 64 of a file's bytes as 16 lower-case hex digits; throws kIo.
+std::string HashFile(const std::string& path);
+
+}  // namespace ae

@@ -1,0 +1,175 @@
+#include "pipeline/bench_landmarks_job.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "assets/builtin.h"
+#include "decoder/error.h"
+#include "landmarks/scheme.h"
+#include "pipeline/landmarks_job.h"
+#include "pipeline/progress.h"
+
+namespace ae {
+namespace {
+
+struct Acc {
+  std::map<std::string, double> sq, dist;
+  std::map<std::string, long> n;
+  long tp = 0, fp = 0, fn = 0, tn = 0;
+  double ms = 0;
+};
+
+bool Closed(const std::vector<std::pair<int, int>>& pairs, const float* xy, float tol) {
+  for (const auto& [u, l] : pairs)
+    if (std::hypot(xy[2 * u] - xy[2 * l], xy[2 * u + 1] - xy[2 * l + 1]) > tol) return false;
+  return true;
+}
+
+std::string Fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), f, v);
+  return b;
+}
+
+}  // namespace
+
+std::string BenchLandmarksOptions::Validate() const {
+  if (std::string p = set.Validate(); !p.empty()) return p;
+  if (std::string p = face.Validate(); !p.empty()) return p;
+  if (passes != 1 && passes != 2) return "passes = " + std::to_string(passes) + ": must be 1 or 2";
+  if (std::string p = refine.Validate(); !p.empty()) return p;
+  if (!(closure_px > 0)) return "closure_px = " + std::to_string(closure_px) + ": must be > 0";
+  return "";
+}
+
+BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
+  if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
+  using Clock = std::chrono::steady_clock;
+  const std::string model = o.model.empty() ? DefaultLandmarkModelPath() : o.model;
+  // All built-ins share the committed scheme; the render set checks each
+  // avatar against its own scheme file too.
+  const LandmarkScheme scheme = LoadLandmarkScheme(AssetDir() + "/avatars/landmark_scheme.json");
+  DetectorOptions dopt;
+  dopt.model = model;
+  dopt.face = o.face;
+  dopt.passes = o.passes;
+  dopt.evaluator = o.evaluator;
+  if (o.parts) dopt.parts = InstalledPartModels(model, scheme);
+  LandmarkDetector detector(dopt);
+  const ShapeModel shape_model = ReadShapeModel(model + ".shape.npy");
+
+  BenchLandmarksResult res;
+  Acc acc[2];
+  const std::vector<std::string> names = {"jaw", "eyebrows", "eyes", "nose", "mouth", "all"};
+  std::vector<float> det, ref;
+  const long total = static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size();
+  std::unique_ptr<Progress> progress;
+  if (!o.quiet) progress = std::make_unique<Progress>("bench-landmarks", total);
+  ForEachLabelledRender(o.set, [&](const LabelledRender& r) {
+    const int L = r.points;
+    det.resize(2 * L);
+    ref.resize(2 * L);
+    ++res.frames;
+    const bool oracle_closed = Closed(scheme.inner_lip_pairs, r.oracle_xy, o.closure_px);
+    res.oracle_closed += oracle_closed ? 1 : 0;
+    const bool found = detector.Detect(*r.image, det.data());
+    if (found) {
+      ++res.found;
+      const DetectorTimings& t = detector.last_timings();
+      res.face_ms += t.face_ms;
+      res.convert_ms += t.convert_ms;
+      res.fit_ms += t.fit_ms;
+      const auto t0 = Clock::now();
+      RefineShape(shape_model, o.refine, det.data(), L, ref.data());
+      const double rms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      res.refine_ms += rms;
+      const double base_ms = t.face_ms + t.convert_ms + t.fit_ms;
+      acc[0].ms += base_ms;
+      acc[1].ms += base_ms + rms;
+      for (int v = 0; v < 2; ++v) {
+        const float* p = v == 0 ? det.data() : ref.data();
+        for (int i = 0; i < L; ++i) {
+          const double dx = p[2 * i] - r.oracle_xy[2 * i],
+                       dy = p[2 * i + 1] - r.oracle_xy[2 * i + 1];
+          const double d2 = dx * dx + dy * dy;
+          for (const std::string& reg : {scheme.landmark_regions[i], std::string("all")}) {
+            acc[v].sq[reg] += d2;
+            acc[v].dist[reg] += std::sqrt(d2);
+            acc[v].n[reg] += 1;
+          }
+        }
+        const bool closed = Closed(scheme.inner_lip_pairs, p, o.closure_px);
+        if (closed && oracle_closed) ++acc[v].tp;
+        if (closed && !oracle_closed) ++acc[v].fp;
+        if (!closed && oracle_closed) ++acc[v].fn;
+        if (!closed && !oracle_closed) ++acc[v].tn;
+      }
+    } else if (oracle_closed) {
+      // A missed face cannot report a closure: it counts against recall.
+      ++acc[0].fn;
+      ++acc[1].fn;
+    }
+    if (progress) progress->Update(res.frames);
+  });
+  if (progress) progress->Finish();
+  const double nf = std::max<long>(1, res.found);
+  res.face_ms /= nf, res.convert_ms /= nf, res.fit_ms /= nf, res.refine_ms /= nf;
+  for (int v = 0; v < 2; ++v) {
+    BenchVariant b;
+    b.name = detector.id() + (v ? "+ceres" : "");
+    for (const auto& reg : names) {
+      const double n = std::max<long>(1, acc[v].n[reg]);
+      b.rmse[reg] = std::sqrt(acc[v].sq[reg] / n);
+      b.mean[reg] = acc[v].dist[reg] / n;
+    }
+    b.closure_tp = acc[v].tp, b.closure_fp = acc[v].fp, b.closure_fn = acc[v].fn,
+    b.closure_tn = acc[v].tn;
+    b.closure_precision = acc[v].tp + acc[v].fp ? double(acc[v].tp) / (acc[v].tp + acc[v].fp) : 0;
+    b.closure_recall = acc[v].tp + acc[v].fn ? double(acc[v].tp) / (acc[v].tp + acc[v].fn) : 0;
+    const double pr = b.closure_precision + b.closure_recall;
+    b.closure_f1 = pr > 0 ? 2 * b.closure_precision * b.closure_recall / pr : 0;
+    b.ms_per_frame = acc[v].ms / nf;
+    res.variants.push_back(b);
+  }
+
+  // The table.
+  std::string t;
+  t += "bench-landmarks: " + std::to_string(res.frames) + " held-out renders (" +
+       std::to_string(o.set.avatars.size()) + " identities, expression seed " +
+       std::to_string(o.set.expression_seed) + ", jitter seed " +
+       std::to_string(o.set.jitter_seed) + "), model " + detector.model_hash() + ", evaluator " +
+       o.evaluator + "\n";
+  t += "face found: " + std::to_string(res.found) + " / " + std::to_string(res.frames) + " = " +
+       Fmt("%.2f%%", 100.0 * res.found / std::max<long>(1, res.frames)) + " (target >= 99%)\n";
+  t += "oracle lip closure: " + std::to_string(res.oracle_closed) + " closed / " +
+       std::to_string(res.frames - res.oracle_closed) + " open frames (" +
+       Fmt("%.1f%%", 100.0 * res.oracle_closed / std::max<long>(1, res.frames)) + " closed)\n\n";
+  t += "RMSE vs oracle, pixels (960x640), found frames, all landmarks of each region\n\n";
+  t += "| detector | jaw | eyebrows | eyes | nose | mouth | all | closure P | closure R | "
+       "closure F1 | ms/frame |\n";
+  t += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& b : res.variants) {
+    t += "| " + b.name;
+    for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
+    t += " | " + Fmt("%.3f", b.closure_precision) + " | " + Fmt("%.3f", b.closure_recall) + " | " +
+         Fmt("%.3f", b.closure_f1) + " | " + Fmt("%.2f", b.ms_per_frame) + " |\n";
+  }
+  t += "| target | <= 3.0 | <= 1.5 | <= 1.0 | <= 1.0 | <= 1.5 | | | | >= 0.90 | <= 5 |\n\n";
+  t += "mean distance, pixels\n\n| detector | jaw | eyebrows | eyes | nose | mouth | all |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const auto& b : res.variants) {
+    t += "| " + b.name;
+    for (const auto& reg : names) t += " | " + Fmt("%.2f", b.mean.at(reg));
+    t += " |\n";
+  }
+  t += "\nper-frame cost, ms (one thread, mean over found frames): face " +
+       Fmt("%.2f", res.face_ms) + ", crop sRGB encode " + Fmt("%.2f", res.convert_ms) +
+       ", facemark fit " + Fmt("%.2f", res.fit_ms) + ", ceres refine " +
+       Fmt("%.2f", res.refine_ms) + "\n";
+  res.table = t;
+  return res;
+}
+
+}  // namespace ae

@@ -1,0 +1,61 @@
+// `avatar-eval bench-landmarks`: how good the image landmarks are. Renders a
+// held-out synthetic set (expression and jitter seeds the training default
+// does not use; all built-in identities), runs the image detector with and
+// without the Ceres refinement, and compares both with the oracle:
+//   RMSE per region (px, over found frames and every landmark of the region),
+//   lip-closure agreement (closed = every inner-lip pair within closure_px;
+//   precision / recall / F1 of image closure against oracle closure),
+//   face-found rate and per-frame cost on one core.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "landmarks/detector.h"
+#include "landmarks/shape_model.h"
+#include "pipeline/train_landmarks_job.h"
+
+namespace ae {
+
+struct BenchLandmarksOptions {
+  RenderSetOptions set = [] {
+    RenderSetOptions s;
+    s.frames_per_avatar = 334;  // 3 identities -> 1002 frames
+    s.expression_seed = 1001;   // training uses 1 / 2 by default
+    s.jitter_seed = 2002;
+    return s;
+  }();
+  std::string model;  // empty = DefaultLandmarkModelPath()
+  FaceFinderOptions face;
+  int passes = 1;                    // DetectorOptions::passes
+  bool parts = true;                 // use the part models installed beside the model
+  std::string evaluator = "native";  // DetectorOptions::evaluator
+  RefineOptions refine;
+  float closure_px = 2.0f;
+  bool quiet = false;
+
+  std::string Validate() const;
+};
+
+struct BenchVariant {
+  std::string name;                    // "haar+kazemi" or "haar+kazemi+ceres"
+  std::map<std::string, double> rmse;  // region (and "all") -> RMSE, px
+  std::map<std::string, double> mean;  // region -> mean Euclidean distance, px
+  double closure_precision = 0, closure_recall = 0, closure_f1 = 0;
+  long closure_tp = 0, closure_fp = 0, closure_fn = 0, closure_tn = 0;
+  double ms_per_frame = 0;  // detection (+ refinement), one thread
+};
+
+struct BenchLandmarksResult {
+  long frames = 0;
+  long found = 0;
+  long oracle_closed = 0;                                         // frames the oracle calls closed
+  double face_ms = 0, convert_ms = 0, fit_ms = 0, refine_ms = 0;  // means over found frames
+  std::vector<BenchVariant> variants;
+  std::string table;  // the readable table (markdown), ends with a newline
+};
+
+BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& options);
+
+}  // namespace ae

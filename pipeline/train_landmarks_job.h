@@ -1,0 +1,97 @@
+// `avatar-eval train-landmarks`: renders the built-in avatars under random
+// plausible expressions (assets/expression_sampler.h), small head-pose and
+// lighting jitter, labels every render with the oracle, and trains the image
+// landmark model (landmarks/kazemi_trainer.h) plus the PCA shape model the
+// Ceres refinement uses (landmarks/shape_model.h). Seeded: the same options
+// give the same model files, byte for byte, at any thread count.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "landmarks/detector.h"
+#include "landmarks/kazemi_trainer.h"
+#include "render/image.h"
+#include "render/renderer.h"
+
+namespace ae {
+
+// Render-time variation of a synthetic landmark set.
+struct JitterOptions {
+  // Head pose relative to the camera, uniformly in +-: the decoded mesh is
+  // moved rigidly about its landmarks' centroid (equivalent to perturbing the
+  // camera transform, without rebuilding the renderer's camera).
+  double rotation_deg = 4.0;    // about each axis
+  double translation_mm = 5.0;  // along each axis
+  // Lighting: `light_variants` copies of each avatar's lights, each with
+  // intensities scaled by 1 +- light_intensity, directions/positions rotated
+  // by up to light_rotation_deg, and ambient scaled by 1 +- light_intensity.
+  int light_variants = 3;
+  double light_intensity = 0.25;
+  double light_rotation_deg = 15.0;
+
+  std::string Validate() const;
+};
+
+struct RenderSetOptions {
+  std::vector<std::string> avatars = {"amara", "kenji", "lukas"};  // built-in names or paths
+  int frames_per_avatar = 500;
+  uint64_t expression_seed = 1;
+  uint64_t jitter_seed = 2;
+  JitterOptions jitter;
+  RenderOptions render;  // 960x640 by default
+
+  std::string Validate() const;
+};
+
+// One render of a set, with its oracle labels.
+struct LabelledRender {
+  int avatar = 0;                    // index into RenderSetOptions::avatars
+  int frame = 0;                     // 0 .. frames_per_avatar-1
+  const Image* image;                // the render (with AOVs)
+  const float* oracle_xy;            // L (x, y) pixels
+  const uint8_t* oracle_visibility;  // L flags
+  int points = 0;
+};
+
+// Renders the set avatar by avatar, frame by frame, and calls `fn` for each
+// (the buffers are reused: copy what you keep). Every avatar is checked
+// against its landmark scheme first. Throws ae::Error.
+void ForEachLabelledRender(const RenderSetOptions& options,
+                           const std::function<void(const LabelledRender&)>& fn);
+
+struct TrainLandmarksOptions {
+  RenderSetOptions set;  // the training renders
+  KazemiTrainOptions train;
+  FaceFinderOptions face;
+  // Also train on every render mirrored left-right, with the scheme's mirror
+  // pairs swapped (the face finder runs again on the mirrored image).
+  bool mirror = true;
+  // Second-stage part models (landmarks/detector.h PartModel), one per region
+  // named here, written to out + "." + region + ".dat". Their training boxes
+  // are PartBox of the oracle points, jittered (shift +-4%, size +-6%) to
+  // cover the first stage's errors.
+  std::vector<std::string> part_regions = {"mouth"};
+  int shape_modes = 24;  // PCA modes kept for the Ceres refinement
+  std::string out;       // model path; the shape model goes to out + ".shape.npy"
+  bool quiet = false;    // no progress line
+
+  std::string Validate() const;
+};
+
+struct TrainLandmarksResult {
+  int renders = 0;
+  int samples = 0;       // training samples (renders + mirrored renders with a face)
+  int faces_missed = 0;  // renders (or mirrors) the face finder missed (not used)
+  double render_seconds = 0;
+  double train_seconds = 0;
+  std::string model_path, shape_model_path, model_hash;
+  std::vector<std::string> part_model_paths;
+  long model_bytes = 0;
+};
+
+TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& options);
+
+}  // namespace ae

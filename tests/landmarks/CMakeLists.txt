@@ -1,0 +1,19 @@
+# Tests for landmarks/ (see tests/CMakeLists.txt for ae_add_test). The tests
+# that render built-in avatars need the `avatars` target.
+ae_add_test(NAME landmarks_scheme_test SOURCES scheme_test.cpp
+  LIBS ae_landmarks nlohmann_json::nlohmann_json)
+ae_add_test(NAME landmarks_io_test SOURCES landmarks_io_test.cpp
+  LIBS ae_landmarks nlohmann_json::nlohmann_json)
+ae_add_test(NAME landmarks_oracle_test SOURCES oracle_test.cpp
+  LIBS ae_landmarks ae_render_test_scenes)
+ae_add_test(NAME landmarks_shape_model_test SOURCES shape_model_test.cpp LIBS ae_landmarks)
+ae_add_test(NAME landmarks_detector_test SOURCES detector_test.cpp LIBS ae_landmarks)
+if(TARGET ae_pipeline)
+  ae_add_test(NAME landmarks_job_test SOURCES landmarks_job_test.cpp
+    LIBS ae_pipeline nlohmann_json::nlohmann_json)
+  # The issue-4 accuracy bar on the 1,002-frame held-out bench, with the
+  # shipped model (the `landmark_model` target installs it).
+  ae_add_test(NAME landmarks_accuracy_test SOURCES accuracy_test.cpp
+    LIBS ae_pipeline LABEL slow)
+  add_dependencies(landmarks_accuracy_test avatars landmark_model)
+endif()

@@ -1,0 +1,138 @@
+// The landmarks, train-landmarks and bench-landmarks jobs end to end (tiny
+// settings: this checks plumbing and outputs, not accuracy).
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "decoder/error.h"
+#include "landmarks/landmarks.h"
+#include "pipeline/bench_landmarks_job.h"
+#include "pipeline/landmarks_job.h"
+#include "pipeline/train_landmarks_job.h"
+#include "render/image_io.h"
+
+namespace ae {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TmpDir(const std::string& name) {
+  const std::string d = std::string(AE_TEST_TMP_DIR) + "/" + name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(LandmarksJobTest, OracleOnASetWritesArraysSidecarAndOverlay) {
+  const std::string dir = TmpDir("job_oracle");
+  LandmarksJobOptions o;
+  o.avatar = "amara";
+  o.sets = {"jawOpen=0.3"};
+  o.detector = "oracle";
+  o.out = dir + "/LMK";
+  o.overlay_dir = dir + "/overlay";
+  const LandmarksJobResult r = RunLandmarksJob(o);
+  EXPECT_EQ(r.frames, 1);
+  EXPECT_EQ(r.found, 1);
+  LandmarksInfo info;
+  const Landmarks lm = ReadLandmarks(dir + "/LMK", &info);
+  EXPECT_EQ(lm.points, 100);
+  EXPECT_EQ(info.detector, "oracle");
+  EXPECT_EQ(info.scheme, "avatar-eval-100");
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_GT(lm.x(0, i), 100.0f);
+    EXPECT_LT(lm.x(0, i), 860.0f);
+  }
+  EXPECT_TRUE(fs::exists(dir + "/overlay/frame_000000.png"));
+  const Image overlay = ReadImage(dir + "/overlay/frame_000000.png");
+  // The nose tip dot is magenta.
+  const int px = static_cast<int>(lm.x(0, 60)), py = static_cast<int>(lm.y(0, 60));
+  const float* c = &overlay.rgb[(static_cast<size_t>(py) * overlay.width + px) * 3];
+  EXPECT_GT(c[0], 0.9f);
+  EXPECT_LT(c[1], 0.1f);
+  EXPECT_GT(c[2], 0.9f);
+}
+
+TEST(LandmarksJobTest, BadOptionsAreUsageErrors) {
+  LandmarksJobOptions o;
+  o.out = "x";
+  EXPECT_NE(o.Validate().find("--coeffs, --set or --images"), std::string::npos);
+  o.images = "somewhere";
+  o.detector = "oracle";
+  EXPECT_NE(o.Validate().find("--images"), std::string::npos);
+  o.detector = "magic";
+  EXPECT_NE(o.Validate().find("--detector = 'magic'"), std::string::npos);
+}
+
+TEST(LandmarksJobTest, TrainThenDetectOnImagesThenBench) {
+  const std::string dir = TmpDir("job_train");
+  TrainLandmarksOptions t;
+  t.set.avatars = {"lukas"};
+  t.set.frames_per_avatar = 4;
+  t.train.cascades = 2;
+  t.train.trees = 2;
+  t.train.depth = 2;
+  t.train.oversampling = 2;
+  t.train.pixels = 40;
+  t.shape_modes = 2;
+  t.out = dir + "/model.dat";
+  t.quiet = true;
+  const TrainLandmarksResult tr = RunTrainLandmarksJob(t);
+  EXPECT_EQ(tr.renders, 4);
+  EXPECT_TRUE(fs::exists(tr.model_path));
+  EXPECT_TRUE(fs::exists(tr.shape_model_path));
+  EXPECT_EQ(tr.model_hash.size(), 16u);
+
+  // --images: one black frame (no face) and one render.
+  fs::create_directories(dir + "/images");
+  Image black;
+  black.width = 960;
+  black.height = 640;
+  black.rgb.assign(black.pixel_count() * 3, 0.0f);
+  WritePng(dir + "/images/a_black.png", black);
+  LandmarksJobOptions r;
+  r.avatar = "lukas";
+  r.sets = {"jawOpen=0.2"};
+  r.detector = "oracle";
+  r.out = dir + "/oracle";
+  r.overlay_dir = dir + "/render";
+  RunLandmarksJob(r);  // the overlay folder gets a render with dots; fine as an input
+  fs::copy_file(dir + "/render/frame_000000.png", dir + "/images/b_face.png");
+
+  LandmarksJobOptions d;
+  d.images = dir + "/images";
+  d.model = tr.model_path;
+  d.refine = true;
+  d.out = dir + "/LMK";
+  const LandmarksJobResult res = RunLandmarksJob(d);
+  EXPECT_EQ(res.frames, 2);
+  EXPECT_EQ(res.found, 1);
+  LandmarksInfo info;
+  const Landmarks lm = ReadLandmarks(dir + "/LMK", &info);
+  EXPECT_EQ(info.detector, "haar+kazemi+parts+ceres");  // the mouth part model is trained too
+  EXPECT_EQ(info.model_hash.substr(0, 16), tr.model_hash);
+  EXPECT_EQ(tr.part_model_paths.size(), 1u);
+  EXPECT_EQ(lm.found[0], 0);  // the black frame: missing, not filled
+  EXPECT_TRUE(std::isnan(lm.x(0, 0)));
+  EXPECT_EQ(lm.frame_visibility(0)[0], 0);
+  EXPECT_EQ(lm.found[1], 1);
+  EXPECT_TRUE(std::isfinite(lm.x(1, 50)));
+
+  BenchLandmarksOptions b;
+  b.set.avatars = {"lukas"};
+  b.set.frames_per_avatar = 2;
+  b.model = tr.model_path;
+  b.quiet = true;
+  const BenchLandmarksResult br = RunBenchLandmarksJob(b);
+  EXPECT_EQ(br.frames, 2);
+  ASSERT_EQ(br.variants.size(), 2u);
+  EXPECT_EQ(br.variants[1].name, "haar+kazemi+parts+ceres");
+  EXPECT_NE(br.table.find("| haar+kazemi+parts |"), std::string::npos) << br.table;
+  EXPECT_GT(br.variants[0].rmse.at("mouth"), 0.0);
+}
+
+}  // namespace
+}  // namespace ae
