@@ -2,6 +2,7 @@
 // and outputs that appear only on success.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -26,7 +27,8 @@ struct CliRun {
 CliRun Cli(const std::string& args) {
   const fs::path tmp = fs::path(AE_TEST_TMP_DIR);
   fs::create_directories(tmp);
-  const std::string err_path = (tmp / "cli_stderr.txt").string();
+  // One file per process: ctest runs the test cases of this binary in parallel.
+  const std::string err_path = (tmp / ("cli_stderr_" + std::to_string(getpid()) + ".txt")).string();
   const std::string cmd = std::string(AE_CLI) + " " + args + " 2>" + err_path;
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
