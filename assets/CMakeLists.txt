@@ -47,3 +47,19 @@ add_custom_target(avatars ALL DEPENDS ${AE_AVATAR_OUTPUTS})
 
 # Demo sequences (assets/demo).
 add_subdirectory(demo)
+
+# The trained image landmark model (landmarks/README.md) ships in
+# assets/landmarks/: training takes ~15 min on 2 cores, longer than a set-up
+# should. It is installed beside the generated avatars.
+set(AE_LANDMARK_MODEL_FILES kazemi100.dat kazemi100.dat.mouth.dat kazemi100.dat.shape.npy)
+set(AE_LANDMARK_MODEL_OUTPUTS)
+foreach(f ${AE_LANDMARK_MODEL_FILES})
+  add_custom_command(
+    OUTPUT ${AE_ASSET_BUILD_DIR}/landmarks/${f}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/${f}
+            ${AE_ASSET_BUILD_DIR}/landmarks/${f}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/${f}
+    COMMENT "Installing landmark model ${f}")
+  list(APPEND AE_LANDMARK_MODEL_OUTPUTS ${AE_ASSET_BUILD_DIR}/landmarks/${f})
+endforeach()
+add_custom_target(landmark_model ALL DEPENDS ${AE_LANDMARK_MODEL_OUTPUTS})
