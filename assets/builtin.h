@@ -13,8 +13,8 @@ std::vector<std::string> BuiltinAvatarNames();
 // empty), else the build tree's assets folder (<build>/assets).
 std::string AssetDir();
 
-// A built-in name (empty = the first built-in) -> the path of its .gltf under AssetDir()/avatars/NAME/;
-// anything else is a path that must exist and is returned unchanged.
+// A built-in name (empty = the first built-in) -> the path of its .gltf under
+// AssetDir()/avatars/NAME/; anything else is a path that must exist and is returned unchanged.
 // Throws ae::Error: kIo when a built-in's generated file is missing (the
 // message says to build the `avatars` target) or for a missing path (a name
 // with a '/' or a .gltf/.glb extension), kInput for any other name that is
