@@ -14,7 +14,6 @@
 #include "landmarks/oracle.h"
 #include "landmarks/overlay.h"
 #include "landmarks/scheme.h"
-#include "pipeline/frame_range.h"
 #include "pipeline/progress.h"
 #include "pipeline/sequence.h"
 #include "pipeline/staged_output.h"
@@ -165,40 +164,24 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     scheme = LoadLandmarkScheme(o.scheme.empty() ? SchemePathForAvatar(path) : o.scheme);
     CheckAvatarAgainstScheme(avatar, scheme);
     make_detector(scheme);
-    const int d = avatar.coefficient_count();
-    std::vector<std::pair<int, float>> overrides;
-    for (const std::string& s : o.sets) overrides.push_back(ParseCoefficientSetting(s, avatar));
-    NpyArray seq;
-    FrameRange range;
-    if (!o.coeffs.empty()) {
-      seq = LoadSequenceFor(o.coeffs, avatar);
-      range = (o.frames.empty() ? FrameRange{} : FrameRange::Parse(o.frames))
-                  .Resolve(static_cast<long>(seq.rows()), o.coeffs);
-    } else {
-      seq.shape = {1, static_cast<size_t>(d)};
-      seq.data.assign(d, 0.0f);
-      range = FrameRange{0, 1};
-    }
+    const CoefficientFrames frames(avatar, o.coeffs, o.frames, o.sets);
     RenderOptions ro = o.render;
-    ro.aovs = true;  // the oracle's visibility test reads depth + prim_id
     Decoder decoder(avatar);
     Renderer renderer(avatar, ro);
     Frame frame;
-    std::vector<float> weights(d), oxy(2 * scheme.size());
+    std::vector<float> weights, oxy(2 * scheme.size());
     std::vector<uint8_t> ovis(scheme.size());
-    lm.Resize(static_cast<int>(range.size()), scheme.size());
+    lm.Resize(static_cast<int>(frames.size()), scheme.size());
     lm.image_width = ro.width;
     lm.image_height = ro.height;
-    Progress progress("landmarks", range.size());
-    for (long t = range.begin; t < range.end; ++t) {
-      std::copy_n(seq.data.begin() + t * d, d, weights.begin());
-      for (const auto& [c, v] : overrides) weights[c] = v;
-      decoder.Decode(weights.data(), weights.size(), &frame, o.coeffs.empty() ? "--set" : o.coeffs,
-                     t);
+    Progress progress("landmarks", frames.size());
+    for (long t = frames.begin(); t < frames.end(); ++t) {
+      frames.Weights(t, &weights);
+      decoder.Decode(weights.data(), weights.size(), &frame, frames.context(), t);
       renderer.Render(frame, &image);
       if (!detector) ProjectOracle(avatar, frame, renderer, oxy.data(), ovis.data());
-      process(static_cast<int>(t - range.begin), t, image, oxy.data(), ovis.data());
-      progress.Update(t - range.begin + 1);
+      process(static_cast<int>(t - frames.begin()), t, image, oxy.data(), ovis.data());
+      progress.Update(t - frames.begin() + 1);
     }
     progress.Finish();
     info.source = path + (o.coeffs.empty() ? "" : " " + o.coeffs);

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "decoder/error.h"
+#include "pipeline/frame_range.h"
 
 namespace ae {
 
@@ -40,6 +41,30 @@ std::pair<int, float> ParseCoefficientSetting(const std::string& text, const Ava
   if (value.empty() || *end != '\0' || !std::isfinite(v))
     throw UsageError("--set '" + text + "': value '" + value + "' is not a finite number");
   return {index, v};
+}
+
+CoefficientFrames::CoefficientFrames(const Avatar& avatar, const std::string& coeffs,
+                                     const std::string& frames,
+                                     const std::vector<std::string>& sets)
+    : context_(coeffs.empty() ? "--set" : coeffs) {
+  for (const std::string& s : sets) overrides_.push_back(ParseCoefficientSetting(s, avatar));
+  if (coeffs.empty()) {
+    if (!frames.empty()) throw UsageError("--frames " + frames + ": needs --coeffs");
+    seq_.shape = {1, static_cast<size_t>(avatar.coefficient_count())};
+    seq_.data.assign(avatar.coefficient_count(), 0.0f);
+    return;
+  }
+  seq_ = LoadSequenceFor(coeffs, avatar);
+  const FrameRange r = (frames.empty() ? FrameRange{} : FrameRange::Parse(frames))
+                           .Resolve(static_cast<long>(seq_.rows()), coeffs);
+  begin_ = r.begin;
+  end_ = r.end;
+}
+
+void CoefficientFrames::Weights(long t, std::vector<float>* weights) const {
+  const size_t d = seq_.cols();
+  weights->assign(seq_.data.begin() + t * d, seq_.data.begin() + (t + 1) * d);
+  for (const auto& [c, v] : overrides_) (*weights)[c] = v;
 }
 
 }  // namespace ae
