@@ -166,6 +166,8 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     make_detector(scheme);
     const CoefficientFrames frames(avatar, o.coeffs, o.frames, o.sets);
     RenderOptions ro = o.render;
+    // The detector reads colour only; the oracle's visibility is Renderer::Visible.
+    ro.aovs = false;
     Decoder decoder(avatar);
     Renderer renderer(avatar, ro);
     Frame frame;

@@ -31,7 +31,9 @@ RenderJobResult RunRenderJob(const RenderJobOptions& options) {
 
   StagedOutput out(options.out_dir);
   Decoder decoder(avatar);
-  Renderer renderer(avatar, options.render);
+  RenderOptions ro = options.render;
+  ro.aovs = options.format == "exr";  // only EXR files carry depth, normals and ids
+  Renderer renderer(avatar, ro);
   Frame frame;
   Image image;
   std::vector<float> weights;

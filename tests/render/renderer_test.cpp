@@ -594,10 +594,13 @@ TEST(RendererTest, AovsOffLeavesThemEmpty) {
   o.width = o.height = 32;
   Image image = RenderOnce(avatar, o);
   EXPECT_EQ(image.prim_id.size(), 32u * 32u);
+  const std::vector<float> rgb_with_aovs = image.rgb;
   o.aovs = false;
   Renderer r(avatar, o);
   r.Render(test::RestFrame(avatar), &image);
   EXPECT_EQ(image.rgb.size(), 3u * 32u * 32u);
+  // Jobs switch AOVs off when they only need colour: the colour must not change.
+  EXPECT_TRUE(image.rgb == rgb_with_aovs);
   EXPECT_TRUE(image.depth.empty());
   EXPECT_TRUE(image.normal.empty());
   EXPECT_TRUE(image.object_id.empty());
