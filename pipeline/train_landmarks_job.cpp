@@ -72,7 +72,6 @@ std::string RenderSetOptions::Validate() const {
 void ForEachLabelledRender(const RenderSetOptions& o,
                            const std::function<void(const LabelledRender&)>& fn) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
-  if (!o.render.aovs) throw UsageError("render.aovs: the oracle visibility needs the AOVs");
   for (size_t a = 0; a < o.avatars.size(); ++a) {
     const std::string path = ResolveAvatar(o.avatars[a]);
     Avatar avatar = LoadAvatar(path);

@@ -41,7 +41,13 @@ struct RenderSetOptions {
   uint64_t expression_seed = 1;
   uint64_t jitter_seed = 2;
   JitterOptions jitter;
-  RenderOptions render;  // 960x640 by default
+  // 960x640 by default. Training and the bench read colour only (the oracle's
+  // visibility is Renderer::Visible), so AOVs are off.
+  RenderOptions render = [] {
+    RenderOptions r;
+    r.aovs = false;
+    return r;
+  }();
 
   std::string Validate() const;
 };
@@ -50,7 +56,7 @@ struct RenderSetOptions {
 struct LabelledRender {
   int avatar = 0;                    // index into RenderSetOptions::avatars
   int frame = 0;                     // 0 .. frames_per_avatar-1
-  const Image* image;                // the render (with AOVs)
+  const Image* image;                // the render (colour; AOVs as RenderSetOptions::render)
   const float* oracle_xy;            // L (x, y) pixels
   const uint8_t* oracle_visibility;  // L flags
   int points = 0;
