@@ -15,13 +15,17 @@
 // Arguments: spp / threads / aovs / shadows. The machine is shared, so run
 // with --benchmark_repetitions=N and read the best (least disturbed) run.
 // With AE_RENDER_BENCHMARK_PNG=<dir>, each configuration's last frame is
-// written there as a PNG (to look at the scene).
+// written there as a PNG (to look at the scene). After Google Benchmark's own
+// console rows, a summary table prints one line per configuration (the median
+// of repetitions when there are several), for comparing commits.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -196,7 +200,59 @@ BENCHMARK(BM_RenderHead)
     ->UseRealTime()
     ->MinTime(2.0);
 
+// Google Benchmark's console output plus a compact per-configuration table.
+class SummaryReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.error_occurred) continue;
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      if (r.run_type == Run::RT_Aggregate && !median) continue;
+      if (!rows_.count(r.run_name.args)) order_.push_back(r.run_name.args);
+      Row& row = rows_[r.run_name.args];
+      if (row.from_median && !median) continue;
+      row.from_median = median;
+      for (const char* k : {"bvh_ms", "decode_ms", "trace_shade_ms", "fps"}) {
+        const auto it = r.counters.find(k);
+        row.values[k] = it == r.counters.end() ? 0.0 : it->second.value;
+      }
+    }
+  }
+
+  void Finalize() override {
+    std::ostream& out = GetOutputStream();
+    out << "\nsummary, ms per frame (960x640; median of repetitions when repeated)\n";
+    char line[160];
+    std::snprintf(line, sizeof(line), "%-36s %9s %9s %14s %9s\n", "configuration", "bvh_ms",
+                  "decode_ms", "trace_shade_ms", "frames/s");
+    out << line;
+    for (const std::string& args : order_) {
+      const Row& row = rows_.at(args);
+      std::snprintf(line, sizeof(line), "%-36s %9.2f %9.3f %14.2f %9.1f\n", args.c_str(),
+                    row.values.at("bvh_ms"), row.values.at("decode_ms"),
+                    row.values.at("trace_shade_ms"), row.values.at("fps"));
+      out << line;
+    }
+  }
+
+ private:
+  struct Row {
+    bool from_median = false;
+    std::map<std::string, double> values;
+  };
+  std::map<std::string, Row> rows_;  // by "spp:1/threads:2/aovs:1/shadows:0"
+  std::vector<std::string> order_;   // in the order the benchmarks ran
+};
+
 }  // namespace
 }  // namespace ae
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  ae::SummaryReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
