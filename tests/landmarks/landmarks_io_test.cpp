@@ -10,18 +10,12 @@
 
 #include "decoder/error.h"
 #include "decoder/npy.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string TmpDir(const std::string& name) {
-  const std::string d = std::string(AE_TEST_TMP_DIR) + "/" + name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 Landmarks Example() {
   Landmarks lm;
@@ -51,7 +45,7 @@ TEST(LandmarksIoTest, ResizeIsMissingNotZero) {
 }
 
 TEST(LandmarksIoTest, RoundTripAndSidecar) {
-  const std::string dir = TmpDir("io_roundtrip");
+  const std::string dir = test::FreshTmpDir("io_roundtrip");
   const Landmarks lm = Example();
   LandmarksInfo info;
   info.detector = "haar+kazemi";
@@ -92,7 +86,7 @@ TEST(LandmarksIoTest, RoundTripAndSidecar) {
 }
 
 TEST(LandmarksIoTest, FailedWriteLeavesNothing) {
-  const std::string dir = TmpDir("io_fail");
+  const std::string dir = test::FreshTmpDir("io_fail");
   // A folder where the .json should go makes the last rename fail.
   fs::create_directories(dir + "/LMK.json/blocker");
   EXPECT_THROW(WriteLandmarks(dir + "/LMK", Example(), LandmarksInfo{}), Error);
@@ -102,7 +96,7 @@ TEST(LandmarksIoTest, FailedWriteLeavesNothing) {
 }
 
 TEST(LandmarksIoTest, ShapeMismatchIsAnInputError) {
-  const std::string dir = TmpDir("io_mismatch");
+  const std::string dir = test::FreshTmpDir("io_mismatch");
   WriteLandmarks(dir + "/LMK", Example(), LandmarksInfo{});
   std::vector<float> other(2 * 4 * 2, 1.0f);
   WriteNpy(dir + "/LMK.npy", {2, 4, 2}, other.data());

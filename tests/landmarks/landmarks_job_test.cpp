@@ -13,21 +13,15 @@
 #include "pipeline/landmarks_job.h"
 #include "pipeline/train_landmarks_job.h"
 #include "render/image_io.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string TmpDir(const std::string& name) {
-  const std::string d = std::string(AE_TEST_TMP_DIR) + "/" + name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 TEST(LandmarksJobTest, OracleOnASetWritesArraysSidecarAndOverlay) {
-  const std::string dir = TmpDir("job_oracle");
+  const std::string dir = test::FreshTmpDir("job_oracle");
   LandmarksJobOptions o;
   o.avatar = "amara";
   o.sets = {"jawOpen=0.3"};
@@ -68,7 +62,7 @@ TEST(LandmarksJobTest, BadOptionsAreUsageErrors) {
 }
 
 TEST(LandmarksJobTest, TrainThenDetectOnImagesThenBench) {
-  const std::string dir = TmpDir("job_train");
+  const std::string dir = test::FreshTmpDir("job_train");
   TrainLandmarksOptions t;
   t.set.avatars = {"lukas"};
   t.set.frames_per_avatar = 4;
