@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <limits>
 #include <sstream>
@@ -202,12 +203,21 @@ size_t Product(const std::vector<size_t>& shape, const std::string& path) {
   return n;
 }
 
-}  // namespace
+// The parts of an .npy file: header fields and where the data starts.
+struct NpyFile {
+  std::string bytes;
+  std::string descr;
+  bool fortran = false;
+  std::vector<size_t> shape;
+  size_t data_start = 0;
+};
 
-NpyArray ReadNpy(const std::string& path) {
+NpyFile OpenNpy(const std::string& path) {
+  NpyFile f;
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  f.bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string& bytes = f.bytes;
   const auto* u = reinterpret_cast<const unsigned char*>(bytes.data());
   if (bytes.size() < 10 || std::memcmp(bytes.data(), "\x93NUMPY", 6) != 0)
     throw InputError(path + ": magic: not an .npy file (expected \\x93NUMPY, file has " +
@@ -229,10 +239,68 @@ NpyArray ReadNpy(const std::string& path) {
     throw InputError(path + ": header: length " + std::to_string(header_len) +
                      " exceeds the file size " + std::to_string(bytes.size()) + " (truncated)");
   const std::string header = bytes.substr(header_start, header_len);
-  std::string descr;
-  bool fortran = false;
+  HeaderParser(path, header).Parse(&f.descr, &f.fortran, &f.shape);
+  f.data_start = header_start + header_len;
+  return f;
+}
+
+// Reads a C-order array of one 1/8-byte dtype into `out` (host order).
+// `little` / `big` are the accepted descr spellings.
+template <typename T>
+std::vector<T> ReadTyped(const std::string& path, std::vector<size_t>* shape,
+                         std::initializer_list<const char*> little,
+                         std::initializer_list<const char*> big, const char* expected) {
+  NpyFile f = OpenNpy(path);
+  bool is_little = false, is_big = false;
+  for (const char* d : little) is_little |= f.descr == d;
+  for (const char* d : big) is_big |= f.descr == d;
+  if (!is_little && !is_big)
+    throw InputError(path + ": header field 'descr' = '" + f.descr + "': expected " + expected);
+  if (f.fortran && f.shape.size() > 1)
+    throw InputError(path + ": header field 'fortran_order' = True: expected C order");
+  const size_t n = Product(f.shape, path);
+  const size_t have = f.bytes.size() - f.data_start;
+  if (n > std::numeric_limits<size_t>::max() / sizeof(T) || have < n * sizeof(T))
+    throw InputError(path + ": data: " + std::to_string(have) + " bytes, expected " +
+                     std::to_string(n * sizeof(T)) + " for shape " + ShapeString(f.shape) +
+                     " (truncated)");
+  std::vector<T> out(n);
+  const bool swap = sizeof(T) > 1 && (is_little != HostIsLittleEndian());
+  const char* src = f.bytes.data() + f.data_start;
+  for (size_t i = 0; i < n; ++i) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, src + i * sizeof(T), sizeof(T));
+    if (swap) std::reverse(b, b + sizeof(T));
+    std::memcpy(&out[i], b, sizeof(T));
+  }
+  *shape = f.shape;
+  return out;
+}
+
+template <typename T>
+void WriteTyped(const std::string& path, const std::vector<size_t>& shape, const T* data,
+                const char* descr) {
+  const size_t n = Product(shape, path);
+  std::vector<unsigned char> le(n * sizeof(T));
+  for (size_t i = 0; i < n; ++i) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &data[i], sizeof(T));
+    if (!HostIsLittleEndian()) std::reverse(b, b + sizeof(T));
+    std::memcpy(&le[i * sizeof(T)], b, sizeof(T));
+  }
+  WriteAtomic(path, MakeHeader(descr, shape), le.data(), le.size());
+}
+
+}  // namespace
+
+NpyArray ReadNpy(const std::string& path) {
+  NpyFile f = OpenNpy(path);
+  const std::string& bytes = f.bytes;
+  const auto* u = reinterpret_cast<const unsigned char*>(bytes.data());
+  const std::string& descr = f.descr;
+  const bool fortran = f.fortran;
   NpyArray out;
-  HeaderParser(path, header).Parse(&descr, &fortran, &out.shape);
+  out.shape = f.shape;
 
   int width = 0;
   bool little = true;
@@ -252,7 +320,7 @@ NpyArray ReadNpy(const std::string& path) {
   }
 
   const size_t n = Product(out.shape, path);
-  const size_t data_start = header_start + header_len;
+  const size_t data_start = f.data_start;
   const size_t have = bytes.size() - data_start;
   if (n > std::numeric_limits<size_t>::max() / width || have < n * width)
     throw InputError(path + ": data: " + std::to_string(have) + " bytes, expected " +
@@ -327,6 +395,31 @@ void WriteNpyU8(const std::string& path, const std::vector<size_t>& shape,
                 const unsigned char* data) {
   const size_t n = Product(shape, path);
   WriteAtomic(path, MakeHeader("|u1", shape), data, n);
+}
+
+}  // namespace ae
+
+namespace ae {
+
+void WriteNpyF64(const std::string& path, const std::vector<size_t>& shape, const double* data) {
+  WriteTyped(path, shape, data, "<f8");
+}
+
+void WriteNpyI64(const std::string& path, const std::vector<size_t>& shape, const int64_t* data) {
+  WriteTyped(path, shape, data, "<i8");
+}
+
+std::vector<double> ReadNpyF64(const std::string& path, std::vector<size_t>* shape) {
+  return ReadTyped<double>(path, shape, {"<f8", "=f8", "f8"}, {">f8"}, "'<f8' (float64)");
+}
+
+std::vector<int64_t> ReadNpyI64(const std::string& path, std::vector<size_t>* shape) {
+  return ReadTyped<int64_t>(path, shape, {"<i8", "=i8", "i8"}, {">i8"}, "'<i8' (int64)");
+}
+
+std::vector<unsigned char> ReadNpyU8(const std::string& path, std::vector<size_t>* shape) {
+  return ReadTyped<unsigned char>(path, shape, {"|u1", "u1", "<u1", "=u1"}, {">u1"},
+                                  "'|u1' (uint8)");
 }
 
 }  // namespace ae

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,17 @@ void WriteNpy(const std::string& path, const std::vector<size_t>& shape, const f
 // Same for uint8 ('|u1'), used for visibility masks.
 void WriteNpyU8(const std::string& path, const std::vector<size_t>& shape,
                 const unsigned char* data);
+// Same for float64 ('<f8') and int64 ('<i8'): per-frame statistics that must
+// round-trip exactly (results are merged from them bit for bit).
+void WriteNpyF64(const std::string& path, const std::vector<size_t>& shape, const double* data);
+void WriteNpyI64(const std::string& path, const std::vector<size_t>& shape, const int64_t* data);
+
+// Exact typed readers for C-order arrays of one dtype: float64 ('<f8'/'>f8'),
+// int64 ('<i8'/'>i8') and uint8 ('|u1'). `shape` receives the shape. Another
+// dtype, Fortran order, a bad header or truncated data throws ae::Error(kInput)
+// naming the file and the field.
+std::vector<double> ReadNpyF64(const std::string& path, std::vector<size_t>* shape);
+std::vector<int64_t> ReadNpyI64(const std::string& path, std::vector<size_t>* shape);
+std::vector<unsigned char> ReadNpyU8(const std::string& path, std::vector<size_t>* shape);
 
 }  // namespace ae

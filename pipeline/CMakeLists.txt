@@ -9,10 +9,25 @@ add_library(ae_pipeline
   landmarks_job.cpp
   train_landmarks_job.cpp
   bench_landmarks_job.cpp
+  score_job.cpp
+  table_job.cpp
+  merge_job.cpp
+  compare_job.cpp
+  manifest.cpp
+  batch_plan.cpp
 )
 target_link_libraries(ae_pipeline
-  PUBLIC ae_render ae_decoder ae_assets ae_landmarks
+  PUBLIC ae_render ae_decoder ae_assets ae_landmarks ae_metrics
   PRIVATE ae_warnings ${OpenCV_LIBS})
+
+# CI regression commands: `check` (results.json vs a baseline, JUnit XML) and
+# `compare-images` (idiff-style image comparison).
+target_sources(ae_pipeline PRIVATE check_job.cpp junit.cpp compare_images_job.cpp)
+target_link_libraries(ae_pipeline PRIVATE nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+
+# `video` (comparison videos, encoded by the ffmpeg program) and `worst-frames`.
+target_sources(ae_pipeline PRIVATE video_job.cpp worst_frames_job.cpp frame_canvas.cpp
+  frame_landmarks.cpp)
 
 # The CLI is a thin main over ae_pipeline.
 add_executable(avatar-eval main.cpp)

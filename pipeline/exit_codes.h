@@ -13,6 +13,12 @@ enum ExitCode : int {
   kExitBadInput = 3,    // malformed or inconsistent input data
   kExitIo = 4,          // a file that cannot be found, read or written
   kExitInternal = 5,    // a bug or an unexpected library failure
+  // `check` and `compare-images` follow diff's convention instead of the
+  // table above, because CI scripts branch on it: 0 = same (within
+  // tolerance), 1 = different (regressed / failed), 2 = trouble (any error:
+  // bad flag, unreadable or malformed input, wrong schema). A CI step can then
+  // tell "the model got worse" (1) from "the check itself is broken" (2).
+  kExitCheckTrouble = 2,
 };
 
 inline int ExitCodeFor(Error::Kind kind) {

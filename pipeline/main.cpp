@@ -11,16 +11,26 @@
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "pipeline/avatar_info.h"
+#include "pipeline/batch_plan.h"
 #include "pipeline/bench_landmarks_job.h"
+#include "pipeline/check_job.h"
+#include "pipeline/compare_images_job.h"
+#include "pipeline/compare_job.h"
 #include "pipeline/contact_sheet.h"
 #include "pipeline/exit_codes.h"
 #include "pipeline/landmarks_job.h"
+#include "pipeline/merge_job.h"
 #include "pipeline/render_job.h"
+#include "pipeline/score_job.h"
+#include "pipeline/table_job.h"
 #include "pipeline/train_landmarks_job.h"
+#include "pipeline/version.h"
+#include "pipeline/video_job.h"
+#include "pipeline/worst_frames_job.h"
 
 namespace {
 
-constexpr const char* kVersion = "0.1.0";
+constexpr const char* kVersion = ae::kToolVersion;
 
 std::string BuiltinList() {
   std::string s;
@@ -159,6 +169,195 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--evaluator", bench.evaluator, "native or opencv")->capture_default_str();
   bench_cmd->add_flag("--quiet", bench.quiet, "No progress line");
 
+  // score
+  ae::ScoreJobOptions score;
+  bool score_gt_only = false;
+  bool score_no_refine = false, score_no_cache = false, score_no_ci = false;
+  CLI::App* score_cmd = app.add_subcommand(
+      "score", "Score predicted coefficients against the GT: render, landmarks, metrics");
+  AddAvatarOption(score_cmd, &score.avatar);
+  score_cmd->add_option("--gt", score.gt, "(T, D) GT coefficients, .npy")->required();
+  score_cmd->add_option("--pred", score.pred, "(T, D) predicted coefficients, .npy")->required();
+  score_cmd->add_option("--frames", score.frames, "Half-open frame range A:B (default: all)");
+  score_cmd->add_flag("--trim", score.trim,
+                      "Score the common length when GT and prediction differ");
+  score_cmd->add_option("--fps", score.fps, "Frame rate of both sequences, Hz")
+      ->capture_default_str();
+  score_cmd->add_option("--spp", score.render.spp, "Samples per pixel: 1, 4 or 16")
+      ->capture_default_str();
+  score_cmd->add_option("--threads", score.render.threads, "Frame workers (0 = all cores)")
+      ->capture_default_str();
+  score_cmd->add_option("--width", score.render.width, "Render width, px")->capture_default_str();
+  score_cmd->add_option("--height", score.render.height, "Render height, px")
+      ->capture_default_str();
+  score_cmd->add_flag("--shadows", score.render.shadows, "Trace shadow rays");
+  score_cmd->add_option("--detector", score.detector, "image (OpenCV on the renders) or oracle")
+      ->capture_default_str();
+  score_cmd->add_option("--landmark-model", score.landmark_model,
+                        "Landmark model (default: the installed one)");
+  score_cmd->add_flag("--no-refine", score_no_refine, "Image detector without Ceres refinement");
+  score_cmd
+      ->add_option("--closure-threshold", score.closure_threshold_px,
+                   "Lip closure: every inner-lip pair within this many px")
+      ->capture_default_str();
+  score_cmd
+      ->add_option("--event-tolerance", score.summary.event_tolerance_frames,
+                   "Closure events match within this many frames")
+      ->capture_default_str();
+  score_cmd
+      ->add_option("--bootstrap", score.summary.bootstrap.resamples,
+                   "Bootstrap resamples for 95% intervals")
+      ->capture_default_str();
+  score_cmd
+      ->add_option("--block", score.summary.bootstrap.block_frames,
+                   "Bootstrap block length, frames")
+      ->capture_default_str();
+  score_cmd->add_option("--seed", score.summary.bootstrap.seed, "Bootstrap seed")
+      ->capture_default_str();
+  score_cmd->add_flag("--no-ci", score_no_ci, "No confidence intervals");
+  score_cmd->add_option("--name", score.model_name, "Model label (default: the --pred file stem)");
+  score_cmd->add_option("--id", score.sequence_id, "Sequence id (default: the --gt file stem)");
+  score_cmd->add_option("--subject", score.subject, "Subject label (default: the avatar name)");
+  score_cmd->add_option("--task", score.task, "Task label, e.g. descriptive");
+  score_cmd->add_option("--cache", score.cache_dir,
+                        "GT landmark cache folder (default: $AVATAR_EVAL_CACHE or "
+                        "~/.cache/avatar-eval)");
+  score_cmd->add_flag("--no-cache", score_no_cache, "Neither read nor write the GT cache");
+  score_cmd->add_flag("--gt-only", score_gt_only,
+                      "Only fill the GT cache entry (no --pred needed): batch runs render "
+                      "each GT once");
+  score_cmd->add_option("--out", score.out, "Results folder (results.json + per-frame arrays)");
+  score_cmd->get_option("--pred")->required(false);
+
+  // table
+  ae::TableJobOptions table;
+  bool table_no_ci = false;
+  CLI::App* table_cmd =
+      app.add_subcommand("table", "Render results.json files as the paper's tables");
+  table_cmd->add_option("results", table.results, "results.json files (one row each)")->required();
+  table_cmd->add_option("--format", table.table.format, "md, csv or latex")->capture_default_str();
+  table_cmd->add_option("--by", table.by, "pooled, task, subject or sequence")
+      ->capture_default_str();
+  table_cmd->add_option("--columns", table.table.columns, "Metric names (default: Table 1)");
+  table_cmd->add_option("--digits", table.table.digits, "Significant digits")
+      ->capture_default_str();
+  table_cmd->add_flag("--no-ci", table_no_ci, "Values only, no intervals");
+  table_cmd->add_option("--title", table.table.title, "Heading / caption");
+  table_cmd->add_option("--out", table.out, "Write the table here (default: stdout)");
+
+  // merge
+  ae::MergeJobOptions merge;
+  CLI::App* merge_cmd = app.add_subcommand(
+      "merge", "Merge results (frame-range shards, sequences) of one model, exactly");
+  merge_cmd->add_option("results", merge.results, "results.json files")->required();
+  merge_cmd->add_option("--out", merge.out, "Results folder to write")->required();
+  merge_cmd->add_option("--name", merge.model_name, "Model label for the merged results");
+
+  // compare
+  ae::CompareJobOptions compare;
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare", "Paired comparison of two models on the same sequences (B - A with 95% CI)");
+  compare_cmd->add_option("a", compare.a, "results.json of model A")->required();
+  compare_cmd->add_option("b", compare.b, "results.json of model B")->required();
+  compare_cmd->add_option("--format", compare.format, "md or csv")->capture_default_str();
+
+  // plan
+  ae::BatchPlanOptions plan;
+  CLI::App* plan_cmd = app.add_subcommand(
+      "plan", "Make fragment for a manifest (used by Makefile.eval): GT, score, merge rules");
+  plan_cmd->add_option("--manifest", plan.manifest, "Manifest JSON (see README)")->required();
+  plan_cmd->add_option("--out", plan.out, "Fragment to write, e.g. eval/plan.mk")->required();
+  plan_cmd
+      ->add_option("--shard-frames", plan.shard_frames,
+                   "Split sequences into shards of this many frames (0 = whole)")
+      ->capture_default_str();
+  plan_cmd->add_option("--frames", plan.frames, "Score only this range A:B of every sequence");
+
+  // check and compare-images: exit codes follow diff (kExitCheckTrouble).
+  ae::CheckOptions check;
+  CLI::App* check_cmd = app.add_subcommand(
+      "check", "Compare results.json against a baseline: exit 0 same, 1 regressed, 2 trouble");
+  check_cmd->add_option("--baseline", check.baseline, "Baseline results.json")->required();
+  check_cmd->add_option("--results", check.results, "New results.json")->required();
+  check_cmd->add_option("--tolerances", check.tolerances,
+                        "Tolerances JSON (default: abs 0, rel 0, up to float noise)");
+  check_cmd->add_option("--junit", check.junit, "Also write a JUnit XML report here");
+
+  ae::CompareImagesOptions cmp;
+  CLI::App* cmp_cmd = app.add_subcommand(
+      "compare-images", "Compare two images or folders like idiff: exit 0 pass, 1 fail, 2 trouble");
+  cmp_cmd->add_option("--reference", cmp.reference, "Reference image or folder")->required();
+  cmp_cmd->add_option("--test", cmp.test, "Image or folder under test")->required();
+  cmp_cmd->add_option("--fail", cmp.fail, "A pixel fails if a channel differs by more")
+      ->capture_default_str();
+  cmp_cmd->add_option("--failpercent", cmp.fail_percent, "% of failing pixels allowed")
+      ->capture_default_str();
+  cmp_cmd->add_option("--warn", cmp.warn, "A pixel warns if a channel differs by more")
+      ->capture_default_str();
+  cmp_cmd->add_option("--warnpercent", cmp.warn_percent, "% of warning pixels allowed")
+      ->capture_default_str();
+  cmp_cmd->add_option("--hardfail", cmp.hard_fail, "Fail if any channel differs by more")
+      ->capture_default_str();
+  cmp_cmd->add_option("--diff", cmp.diff,
+                      "Write the difference image (scaled so its max is 1) here; a folder "
+                      "in folder mode");
+
+  // video
+  ae::VideoJobOptions video;
+  bool video_no_overlay = false, video_no_refine = false;
+  CLI::App* video_cmd = app.add_subcommand(
+      "video", "Side-by-side comparison video (GT | predictions) with landmarks and errors, MP4");
+  AddAvatarOption(video_cmd, &video.avatar);
+  video_cmd->add_option("--gt", video.gt, "(T, D) GT coefficients, .npy")->required();
+  video_cmd->add_option("--pred", video.preds, "(T, D) prediction, .npy (repeatable)")->required();
+  video_cmd->add_option("--label", video.labels,
+                        "Panel label per --pred (repeatable; default: the file stem, or its "
+                        "folder when the stem is the GT's)");
+  video_cmd->add_option("--audio", video.audio, "Audio to mux (cut/padded to the video's span)");
+  video_cmd->add_option("--fps-in", video.fps_in, "Frame rate of the sequences, Hz")
+      ->capture_default_str();
+  video_cmd
+      ->add_option("--fps-out", video.fps_out,
+                   "Video frame rate; frame k shows input frame round(k * fps_in / fps_out)")
+      ->capture_default_str();
+  video_cmd->add_option("--frames", video.frames, "Half-open input frame range A:B (default: all)");
+  video_cmd->add_option("--detector", video.detector, "oracle or image (OpenCV on the renders)")
+      ->capture_default_str();
+  video_cmd->add_option("--landmark-model", video.landmark_model,
+                        "Image landmark model (default: the installed one)");
+  video_cmd->add_flag("--no-refine", video_no_refine, "Image detector without Ceres refinement");
+  video_cmd->add_flag("--no-overlay", video_no_overlay, "Do not draw the landmarks");
+  video_cmd
+      ->add_option("--closure-threshold", video.closure_threshold_px,
+                   "Lips closed when every inner-lip pair is within this many px")
+      ->capture_default_str();
+  video_cmd->add_option("--window", video.window_seconds, "Error strip shows +- this many s")
+      ->capture_default_str();
+  video_cmd->add_option("--spp", video.spp, "Samples per pixel: 1, 4 or 16")->capture_default_str();
+  video_cmd->add_option("--threads", video.threads, "Frame workers (0 = all cores)")
+      ->capture_default_str();
+  video_cmd->add_option("--scale", video.scale, "Panel = 960x640 render x this")
+      ->capture_default_str();
+  video_cmd->add_option("--crf", video.crf, "libx264 quality (lower = better)")
+      ->capture_default_str();
+  video_cmd->add_option("--ffmpeg", video.ffmpeg, "ffmpeg program (name on $PATH or path)")
+      ->capture_default_str();
+  video_cmd->add_option("--out", video.out, "Output .mp4")->required();
+
+  // worst-frames
+  ae::WorstFramesOptions worst;
+  CLI::App* worst_cmd = app.add_subcommand(
+      "worst-frames", "PNG gallery of the frames with the largest per-frame error (GT over pred)");
+  worst_cmd->add_option("--results", worst.results, "results.json of a scoring run")->required();
+  worst_cmd->add_option("--sequence", worst.sequence, "Sequence id (default: all sequences)");
+  worst_cmd->add_option("--n", worst.n, "Frames to show")->capture_default_str();
+  worst_cmd->add_option("--metric", worst.metric, "Region: eyebrows, eyes, nose, mouth, jaw, all")
+      ->capture_default_str();
+  worst_cmd->add_option("--scale", worst.scale, "Cell = render x this")->capture_default_str();
+  worst_cmd->add_option("--threads", worst.threads, "Render threads (0 = all cores)")
+      ->capture_default_str();
+  worst_cmd->add_option("--out", worst.out, "Gallery .png")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -199,14 +398,66 @@ int main(int argc, char** argv) {
     } else if (*bench_cmd) {
       bench.parts = !bench_no_parts;
       std::cout << ae::RunBenchLandmarksJob(bench).table;
+    } else if (*score_cmd) {
+      score.refine = !score_no_refine;
+      score.use_cache = !score_no_cache;
+      if (score_no_ci) score.summary.bootstrap.resamples = 0;
+      if (score_gt_only) {
+        bool cached = false;
+        const std::string entry = ae::PrepareGtCache(score, &cached);
+        std::fprintf(stderr, "GT landmarks %s: %s\n", cached ? "already cached" : "cached",
+                     entry.c_str());
+      } else {
+        if (score.pred.empty()) throw ae::UsageError("--pred: required (or --gt-only)");
+        const ae::ScoreJobResult r = ae::RunScoreJob(score);
+        std::cout << ae::ScoreSummaryText(r);
+        if (!score.out.empty()) std::fprintf(stderr, "wrote %s/results.json\n", score.out.c_str());
+      }
+    } else if (*table_cmd) {
+      table.table.intervals = !table_no_ci;
+      const std::string text = ae::RunTableJob(table);
+      if (table.out.empty()) std::cout << text;
+    } else if (*merge_cmd) {
+      const ae::MergeJobResult r = ae::RunMergeJob(merge);
+      std::fprintf(stderr, "merged %d sequences (%ld frames) into %s\n", r.sequences, r.frames,
+                   r.results_json.c_str());
+    } else if (*compare_cmd) {
+      std::cout << ae::RunCompareJob(compare);
+    } else if (*plan_cmd) {
+      const ae::BatchPlanResult r = ae::RunBatchPlan(plan);
+      std::fprintf(stderr, "planned %d models x %d sequences (%d shards) in %s\n", r.models,
+                   r.sequences, r.shards, plan.out.c_str());
+    } else if (*check_cmd) {
+      const ae::CheckResult r = ae::RunCheck(check);
+      std::cout << r.report;
+      return r.regression ? ae::kExitRegression : ae::kExitOk;
+    } else if (*cmp_cmd) {
+      const ae::CompareImagesResult r = ae::RunCompareImages(cmp);
+      std::cout << r.report;
+      return r.fail ? ae::kExitRegression : ae::kExitOk;
+    } else if (*video_cmd) {
+      video.overlay = !video_no_overlay;
+      video.refine = !video_no_refine;
+      const ae::VideoJobResult r = ae::RunVideoJob(video);
+      std::fprintf(stderr, "wrote %s (%dx%d, %ld frames, %.2f s%s) in %.1f s\n", r.out.c_str(),
+                   r.width, r.height, r.frames, r.duration, r.audio ? ", with audio" : "",
+                   r.seconds);
+    } else if (*worst_cmd) {
+      const ae::WorstFramesResult r = ae::RunWorstFramesJob(worst);
+      for (const ae::WorstFrame& f : r.frames)
+        std::printf("%s\t%ld\t%.6g\n", f.sequence.c_str(), f.frame, f.error);
+      std::fprintf(stderr, "wrote %s (%dx%d, %zu frames)\n", r.out.c_str(), r.width, r.height,
+                   r.frames.size());
     } else if (*info_cmd) {
       std::cout << ae::DescribeAvatar(ae::LoadAvatar(ae::ResolveAvatar(info_avatar)));
     }
   } catch (const ae::Error& e) {
     std::fprintf(stderr, "avatar-eval: error: %s\n", e.what());
+    if (*check_cmd || *cmp_cmd) return ae::kExitCheckTrouble;
     return ae::ExitCodeFor(e.kind());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "avatar-eval: internal error: %s\n", e.what());
+    if (*check_cmd || *cmp_cmd) return ae::kExitCheckTrouble;
     return ae::kExitInternal;
   }
   return ae::kExitOk;

@@ -921,10 +921,9 @@ Renderer::Renderer(const Avatar& avatar, const RenderOptions& options) {
 
 Renderer::~Renderer() = default;
 
-void Renderer::Render(const Frame& frame, Image* image) {
+void Renderer::Update(const Frame& frame) {
   Impl& im = *impl_;
-  const Avatar& avatar = im.avatar;
-  const size_t nv = avatar.positions.size();
+  const size_t nv = im.avatar.positions.size();
   if (frame.positions.size() != nv)
     throw InputError("frame: positions.size() = " + std::to_string(frame.positions.size()) +
                      ": != avatar vertex count " + std::to_string(nv));
@@ -932,15 +931,22 @@ void Renderer::Render(const Frame& frame, Image* image) {
     throw InputError("frame: normals.size() = " + std::to_string(frame.normals.size()) +
                      ": != avatar vertex count " + std::to_string(nv));
 
-  auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   std::memcpy(im.vertices.data(), frame.positions.data(), nv * sizeof(glm::vec3));
   rtcUpdateGeometryBuffer(im.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
   rtcCommitGeometry(im.geometry);
   im.arena.execute([&] { rtcCommitScene(im.scene); });
   im.CheckEmbree("refitting the scene");
   im.timings.bvh_update_ms = MsSince(t0);
+  im.timings.trace_shade_ms = 0;
+}
 
-  t0 = std::chrono::steady_clock::now();
+void Renderer::Render(const Frame& frame, Image* image) {
+  Impl& im = *impl_;
+  const Avatar& avatar = im.avatar;
+  Update(frame);
+
+  auto t0 = std::chrono::steady_clock::now();
   for (size_t k = 0; k < im.materials.size(); ++k) {
     TextureView& view = im.frame_textures[k];
     view = TextureView();

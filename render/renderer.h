@@ -88,11 +88,16 @@ class Renderer {
   // the avatar's vertex count.
   void Render(const Frame& frame, Image* image);
 
+  // The geometry half of Render: refits the BVH to the frame's positions
+  // without tracing, so Visible() tests this frame (the landmark oracle needs
+  // no pixels). Same errors as Render.
+  void Update(const Frame& frame);
+
   // Visibility from the camera against the last rendered frame's geometry: for
   // each world point, 1 when an Embree occlusion ray from the camera centre
   // hits nothing before the point minus `epsilon` metres (so the surface the
   // point lies on does not hide it), else 0. Points behind the camera are 0.
-  // Call after Render; before the first Render it tests the neutral mesh.
+  // Call after Render or Update; before either it tests the neutral mesh.
   std::vector<uint8_t> Visible(const std::vector<glm::vec3>& points, float epsilon = 5e-4f) const;
 
   const RenderTimings& last_timings() const;

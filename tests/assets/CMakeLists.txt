@@ -13,3 +13,16 @@ add_dependencies(avatar_generator_test avatars)
 ae_add_test(NAME haar_face_test SOURCES haar_face_test.cpp
   LIBS ae_assets ae_render ${OpenCV_LIBS} nlohmann_json::nlohmann_json LABEL slow)
 add_dependencies(haar_face_test avatars)
+
+# Demo data (assets/demo).
+ae_add_test(NAME demo_degradations_test SOURCES demo_degradations_test.cpp LIBS ae_demo_data)
+
+ae_add_test(NAME demo_speech_test SOURCES demo_speech_test.cpp LIBS ae_demo_data)
+
+ae_add_test(NAME demo_data_test SOURCES demo_data_test.cpp
+  LIBS ae_assets ae_decoder nlohmann_json::nlohmann_json)
+add_dependencies(demo_data_test demo_sequences)
+
+ae_add_test(NAME demo_generator_test SOURCES demo_generator_test.cpp LIBS ae_root)
+target_compile_definitions(demo_generator_test PRIVATE AE_DEMO_GENERATOR="$<TARGET_FILE:ae_make_demo>")
+add_dependencies(demo_generator_test ae_make_demo)

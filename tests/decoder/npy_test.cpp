@@ -221,5 +221,50 @@ TEST(Npy, WriteThenReadRoundTripsAndLeavesNoTemporary) {
   EXPECT_EQ(entries, 2);  // out.npy and mask.npy, no temporaries
 }
 
+TEST(Npy, TypedArraysRoundTripExactly) {
+  const std::string dir = TmpDir();
+  const std::vector<double> d = {0.1, -1e300, 5e-324, 3.0, 1.0 / 3.0, -0.0};
+  const std::vector<int64_t> i = {0, -1, INT64_MAX, INT64_MIN, 42, 7};
+  const std::vector<unsigned char> u = {0, 1, 255, 7, 8, 9};
+  WriteNpyF64(dir + "/d.npy", {2, 3}, d.data());
+  WriteNpyI64(dir + "/i.npy", {3, 2}, i.data());
+  WriteNpyU8(dir + "/u.npy", {6}, u.data());
+  std::vector<size_t> shape;
+  const std::vector<double> d2 = ReadNpyF64(dir + "/d.npy", &shape);
+  EXPECT_EQ(shape, (std::vector<size_t>{2, 3}));
+  ASSERT_EQ(d2.size(), d.size());
+  EXPECT_EQ(std::memcmp(d2.data(), d.data(), d.size() * sizeof(double)), 0);
+  EXPECT_EQ(ReadNpyI64(dir + "/i.npy", &shape), i);
+  EXPECT_EQ(shape, (std::vector<size_t>{3, 2}));
+  EXPECT_EQ(ReadNpyU8(dir + "/u.npy", &shape), u);
+  // Big-endian int64 as NumPy writes '>i8'.
+  const std::string be =
+      WriteRaw("be_i8.npy", "{'descr': '>i8', 'fortran_order': False, 'shape': (2,), }",
+               Bytes(std::vector<int64_t>{1, -2}, true));
+  EXPECT_EQ(ReadNpyI64(be, &shape), (std::vector<int64_t>{1, -2}));
+}
+
+TEST(Npy, TypedReaderRejectsOtherDtypeAndTruncation) {
+  const std::string dir = TmpDir();
+  const std::vector<double> d = {1, 2, 3};
+  WriteNpyF64(dir + "/f8.npy", {3}, d.data());
+  std::vector<size_t> shape;
+  try {
+    ReadNpyI64(dir + "/f8.npy", &shape);
+    FAIL() << "read f8 as i8";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'descr' = '<f8'"), std::string::npos) << e.what();
+  }
+  const std::string cut =
+      WriteRaw("cut_f8.npy", "{'descr': '<f8', 'fortran_order': False, 'shape': (4,), }",
+               Bytes(std::vector<double>{1, 2, 3}));
+  try {
+    ReadNpyF64(cut, &shape);
+    FAIL() << "read a truncated file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace ae

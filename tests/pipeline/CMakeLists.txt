@@ -6,3 +6,35 @@ ae_add_test(NAME pipeline_unit_test
 ae_add_test(NAME cli_test SOURCES cli_test.cpp LIBS ae_pipeline)
 target_compile_definitions(cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(cli_test avatar-eval avatars demo_sequences)
+
+# `check` and `compare-images`: library tests plus runs of the binary (exit codes).
+ae_add_test(NAME check_test SOURCES check_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+target_compile_definitions(check_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(check_test avatar-eval)
+ae_add_test(NAME compare_images_test SOURCES compare_images_test.cpp
+  LIBS ae_pipeline OpenImageIO::OpenImageIO)
+target_compile_definitions(compare_images_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(compare_images_test avatar-eval)
+
+# `score`, `merge`, `table` on short ranges of the demo sweep (oracle mostly).
+ae_add_test(NAME score_test SOURCES score_test.cpp LIBS ae_pipeline ae_metrics)
+add_dependencies(score_test avatars demo_sequences landmark_model)
+
+# The issue-5 bar on the demo test set (both detectors, ~25k frames): slow.
+ae_add_test(NAME score_bar_test SOURCES score_bar_test.cpp LIBS ae_pipeline ae_metrics LABEL slow)
+add_dependencies(score_bar_test avatars demo_sequences landmark_model)
+
+# `video` (ffprobe facts, PSNR of decoded frames vs renders, errors) and
+# `worst-frames` (the gallery's choice and size).
+ae_add_test(NAME video_test SOURCES video_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+target_compile_definitions(video_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(video_test avatar-eval avatars demo_sequences landmark_model)
+
+# Benchmark (not a test): `score` frames/s with the GT cached, per stage.
+add_executable(score_benchmark score_benchmark.cpp)
+target_link_libraries(score_benchmark PRIVATE ae_pipeline ae_warnings)
+target_compile_definitions(score_benchmark PRIVATE
+  AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}" AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+add_dependencies(score_benchmark avatars demo_sequences landmark_model)

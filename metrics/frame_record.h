@@ -1,0 +1,80 @@
+// What scoring measures on one frame: the per-frame record every statistic is
+// computed from (metrics/summary.h) and that results store per frame
+// (metrics/results_io.h).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ae {
+
+// The regions of the paper's Table 1 (section 4) plus our jaw contour, then
+// "all" (every landmark), in this order everywhere: arrays, JSON, tables.
+constexpr int kMetricRegionCount = 6;
+enum MetricRegion : int { kEyebrows = 0, kEyes, kNose, kMouth, kJaw, kAll };
+const std::array<std::string, kMetricRegionCount>& MetricRegionNames();
+
+// Landmark indices per metric region (kAll = every landmark) and the (upper,
+// lower) inner-lip pairs lip closure is measured on. Built by the caller from
+// the landmark scheme, so metrics/ does not depend on landmarks/.
+struct LandmarkRegions {
+  int points = 0;
+  std::array<std::vector<int>, kMetricRegionCount> indices;
+  std::vector<std::pair<int, int>> inner_lip_pairs;
+};
+
+// One frame's landmarks as the detector or oracle reported them: `points`
+// (x, y) pixel pairs and visibility flags (landmarks/landmarks.h; 1 =
+// visible, nullptr = every point visible). `found` is false when the detector
+// found no face: then no point of the frame is used (`xy` may be nullptr).
+struct LandmarkFrame {
+  const float* xy = nullptr;
+  const uint8_t* visibility = nullptr;
+  bool found = true;
+};
+
+struct FrameRecord {
+  // Landmark error between the prediction's and the GT's render, per region,
+  // over the region's landmarks visible (and found) in both frames: sum of
+  // squared distances (px^2), sum of distances (px), their count; `excluded`
+  // counts the region's other landmarks.
+  std::array<double, kMetricRegionCount> sq_px2{};
+  std::array<double, kMetricRegionCount> dist_px{};
+  std::array<int32_t, kMetricRegionCount> count{};
+  std::array<int32_t, kMetricRegionCount> excluded{};
+
+  uint8_t gt_found = 0, pred_found = 0;
+  // Lip closure (section 4): every inner-lip pair within the threshold, i.e.
+  // lip gap <= threshold, compared on the stored float gap. A frame with no
+  // face, an invisible or non-finite pair point, or no pairs is not closed.
+  uint8_t gt_closed = 0, pred_closed = 0;
+  // Largest inner-lip pair distance (Euclidean), px; NaN when closure is
+  // undetermined.
+  float gt_lip_gap_px = 0, pred_lip_gap_px = 0;
+
+  // Geometry of the decoded meshes, millimetres (metrics/geometry.h):
+  // max over lip vertices of squared L2 (CodeTalker), of L2 (FaceFormer), of
+  // L2 after centring each lip on its centroid (MeshTalk); mean L2 over the
+  // face vertices.
+  double lve_max_sq_mm2 = 0, lve_max_mm = 0, lve_centred_max_mm = 0, mve_mm = 0;
+};
+
+// Fills the landmark fields of `record` (sq_px2 .. excluded, found flags,
+// closure with `closure_threshold_px`, lip gaps), overwriting them. A
+// landmark counts when both frames were found, it is visible in both and all
+// four coordinates are finite. Positions in pixels; computed in double.
+// Throws ae::Error(kInternal) on an index outside [0, regions.points) or a
+// negative or non-finite threshold.
+void ScoreLandmarkFrame(const LandmarkRegions& regions, const LandmarkFrame& gt,
+                        const LandmarkFrame& pred, double closure_threshold_px,
+                        FrameRecord* record);
+
+// Largest distance (px) over the inner-lip pairs of one frame; NaN when the
+// face was not found, a pair's point is invisible or not finite, or there are
+// no pairs.
+float LipGap(const LandmarkRegions& regions, const LandmarkFrame& frame);
+
+}  // namespace ae

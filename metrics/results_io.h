@@ -1,0 +1,83 @@
+// results.json and its per-frame arrays: the stored form of a scoring run,
+// from which every table, merge and check is made (never recomputed from
+// renders).
+//
+// Layout of a results folder DIR:
+//   DIR/results.json                      schema "avatar-eval/results", version 1
+//   DIR/<id>.landmark_sq_px2.npy          (T, 6) float64, per region (MetricRegionNames)
+//   DIR/<id>.landmark_dist_px.npy         (T, 6) float64
+//   DIR/<id>.landmark_counts.npy          (T, 2, 6) int64: [count, excluded] per region
+//   DIR/<id>.closure.npy                  (T, 4) uint8: gt_found, pred_found, gt_closed,
+//   pred_closed DIR/<id>.lip_gap_px.npy               (T, 2) float32: GT, prediction (NaN =
+//   undetermined) DIR/<id>.geometry_mm.npy              (T, 4) float64: lve_max_sq_mm2, lve_max_mm,
+//                                         lve_centred_max_mm, mve_mm
+//   DIR/<id>.upper_face_vertices.npy      (V,) int64
+//   DIR/<id>.upper_face_moments.npy       (V, 4, 2) int64: ExactSum halves (high, low) of
+//                                         sum d_gt, sum d_gt^2, sum d_pred, sum d_pred^2
+// for every sequence id; T = the sequence's scored frames. The per-frame
+// values are stored exactly, so `merge` reproduces what scoring the whole
+// would have written, bit for bit.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "metrics/sequence_score.h"
+#include "metrics/summary.h"
+
+namespace ae {
+
+// What produced the scores. Two results merge only when these agree.
+struct ScoreSettings {
+  std::string detector;     // "image" or "oracle"
+  std::string detector_id;  // LandmarkDetector::id() (+ "+ceres") or "oracle"
+  std::string model_hash;   // landmark model hash; empty for the oracle
+  std::string scheme;       // landmark scheme name
+  int width = 960, height = 640, spp = 1;
+  bool shadows = false;
+  double fps = 100;
+  double closure_threshold_px = 2.0;
+  SummaryOptions summary;
+};
+
+// Where one scored sequence came from.
+struct SequenceSource {
+  std::string avatar;   // as given (built-in name or path)
+  std::string gt;       // GT coefficient file
+  std::string pred;     // prediction coefficient file
+  std::string gt_hash;  // FNV-1a 64 of the files' bytes, 16 hex digits
+  std::string pred_hash;
+  long total_frames = 0;  // frames in the GT file (the range scored is in the score)
+};
+
+struct Results {
+  std::string model;  // model name (a label; free text)
+  ScoreSettings settings;
+  std::vector<SequenceScore> sequences;
+  std::vector<SequenceSource> sources;  // parallel to `sequences`
+};
+
+// Writes results.json and the per-frame arrays of every sequence into `dir`
+// through `path_of(name)`, which maps a file name to the path to write it to
+// (a staging folder; results.json is requested last, so a folder whose
+// results.json exists is complete). JSON: model, tool version, settings, the
+// pooled metrics, groups by task and by subject, per-sequence metrics, each
+// metric as {value, unit, better[, ci95]}. Throws ae::Error(kIo).
+void WriteResults(const Results& results, const std::string& tool_version,
+                  const std::function<std::string(const std::string&)>& path_of);
+
+// The JSON document alone (for printing and tests).
+std::string ResultsJson(const Results& results, const std::string& tool_version);
+
+// Reads results.json and the arrays beside it. Every field is checked: a
+// wrong schema, version, shape or missing file is an ae::Error(kInput or
+// kIo) naming the file and the field.
+Results ReadResults(const std::string& results_json);
+
+// Merges results of one model: shards of a sequence are concatenated
+// (MergeAll), different sequences are pooled. Settings must agree (the error
+// names the field and both values), and so must the sources of shards.
+Results MergeResults(const std::vector<Results>& parts);
+
+}  // namespace ae

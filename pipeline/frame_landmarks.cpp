@@ -1,0 +1,67 @@
+#include "pipeline/frame_landmarks.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "decoder/error.h"
+#include "landmarks/oracle.h"
+#include "pipeline/landmarks_job.h"
+
+namespace ae {
+
+LandmarkRegions MetricRegionsOf(const LandmarkScheme& scheme) {
+  LandmarkRegions r;
+  r.points = scheme.size();
+  const auto& names = MetricRegionNames();
+  for (int k = 0; k < kMetricRegionCount; ++k) {
+    if (k == kAll) {
+      for (int i = 0; i < scheme.size(); ++i) r.indices[k].push_back(i);
+    } else {
+      r.indices[k] = scheme.Indices(names[k]);
+      if (r.indices[k].empty())
+        throw InputError("scheme " + scheme.name + ": region '" + names[k] + "' has no landmarks");
+    }
+  }
+  r.inner_lip_pairs = scheme.inner_lip_pairs;
+  return r;
+}
+
+LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string& model,
+                                  bool refine, const LandmarkScheme& scheme) {
+  LandmarkMethod m;
+  m.refine = refine;
+  if (detector != "image") return m;
+  m.image = true;
+  const std::string path = model.empty() ? DefaultLandmarkModelPath() : model;
+  m.detector.model = path;
+  m.detector.parts = InstalledPartModels(path, scheme);
+  LandmarkDetector probe(m.detector);
+  if (probe.points() != scheme.size())
+    throw InputError(path + ": model has " + std::to_string(probe.points()) +
+                     " landmarks, scheme " + scheme.name + " has " + std::to_string(scheme.size()));
+  if (refine) m.shape_model = ReadShapeModel(path + ".shape.npy");
+  return m;
+}
+
+FrameLandmarker::FrameLandmarker(const LandmarkMethod& method) : method_(method) {
+  if (method.image) detector_ = std::make_unique<LandmarkDetector>(method.detector);
+}
+
+bool FrameLandmarker::Run(const Avatar& avatar, const Frame& frame, const Renderer& renderer,
+                          const Image& image, int points, float* xy, uint8_t* vis) {
+  if (!detector_) {
+    ProjectOracle(avatar, frame, renderer, xy, vis);
+    return true;
+  }
+  if (!detector_->Detect(image, xy)) {
+    std::fill_n(xy, 2 * points, std::numeric_limits<float>::quiet_NaN());
+    std::fill_n(vis, points, 0);
+    return false;
+  }
+  if (method_.refine) RefineShape(method_.shape_model, method_.refine_options, xy, points, xy);
+  // The image detector has no notion of occlusion: every fitted point counts.
+  std::fill_n(vis, points, 1);
+  return true;
+}
+
+}  // namespace ae

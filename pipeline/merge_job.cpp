@@ -1,0 +1,34 @@
+#include "pipeline/merge_job.h"
+
+#include "decoder/error.h"
+#include "metrics/results_io.h"
+#include "pipeline/staged_output.h"
+#include "pipeline/version.h"
+
+namespace ae {
+
+std::string MergeJobOptions::Validate() const {
+  if (results.empty()) return "RESULTS: at least one results.json is required";
+  if (out.empty()) return "--out: the results folder is required";
+  return "";
+}
+
+MergeJobResult RunMergeJob(const MergeJobOptions& o) {
+  if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
+  std::vector<Results> parts;
+  for (const std::string& path : o.results) {
+    parts.push_back(ReadResults(path));
+    if (!o.model_name.empty()) parts.back().model = o.model_name;
+  }
+  const Results merged = MergeResults(parts);
+  StagedOutput staged(o.out);
+  WriteResults(merged, kToolVersion, [&](const std::string& name) { return staged.Path(name); });
+  staged.Commit();
+  MergeJobResult r;
+  r.sequences = static_cast<int>(merged.sequences.size());
+  for (const SequenceScore& s : merged.sequences) r.frames += static_cast<long>(s.frames.size());
+  r.results_json = staged.dir() + "/results.json";
+  return r;
+}
+
+}  // namespace ae

@@ -1,0 +1,567 @@
+#include "pipeline/score_job.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "assets/builtin.h"
+#include "decoder/decoder.h"
+#include "decoder/error.h"
+#include "decoder/gltf_loader.h"
+#include "landmarks/detector.h"
+#include "landmarks/landmarks.h"
+#include "landmarks/oracle.h"
+#include "landmarks/scheme.h"
+#include "metrics/frame_record.h"
+#include "metrics/geometry.h"
+#include "metrics/table.h"
+#include "pipeline/frame_range.h"
+#include "pipeline/landmarks_job.h"
+#include "pipeline/progress.h"
+#include "pipeline/sequence.h"
+#include "pipeline/staged_output.h"
+#include "pipeline/version.h"
+
+namespace ae {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+uint64_t Fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string Hex16(uint64_t h) {
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+std::string DefaultCacheDir() {
+  if (const char* e = std::getenv("AVATAR_EVAL_CACHE"); e && *e) return e;
+  if (const char* e = std::getenv("XDG_CACHE_HOME"); e && *e)
+    return std::string(e) + "/avatar-eval";
+  if (const char* e = std::getenv("HOME"); e && *e) return std::string(e) + "/.cache/avatar-eval";
+  return ".avatar-eval-cache";
+}
+
+// Content hash of an avatar: every regular file of its folder (glTF, buffer,
+// textures, texture basis), by name and bytes, plus the scheme file.
+std::string AvatarHash(const std::string& gltf_path, const std::string& scheme_path) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(fs::path(gltf_path).parent_path()))
+    if (e.is_regular_file()) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  std::string all;
+  for (const std::string& f : files)
+    all += fs::path(f).filename().string() + ":" + HashFile(f) + ";";
+  all += "scheme:" + HashFile(scheme_path);
+  return Hex16(Fnv1a(all));
+}
+
+LandmarkRegions RegionsFromScheme(const LandmarkScheme& scheme) {
+  LandmarkRegions r;
+  r.points = scheme.size();
+  const auto& names = MetricRegionNames();
+  for (int k = 0; k < kMetricRegionCount; ++k) {
+    if (k == kAll) {
+      for (int i = 0; i < scheme.size(); ++i) r.indices[k].push_back(i);
+    } else {
+      r.indices[k] = scheme.Indices(names[k]);
+      if (r.indices[k].empty())
+        throw InputError("scheme " + scheme.name + ": region '" + names[k] + "' has no landmarks");
+    }
+  }
+  r.inner_lip_pairs = scheme.inner_lip_pairs;
+  return r;
+}
+
+// Everything a run needs, loaded once and shared read-only by the workers.
+struct Setup {
+  std::string avatar_path;
+  Avatar avatar;
+  LandmarkScheme scheme;
+  LandmarkRegions regions;
+  GeometryRegions geometry;
+  NpyArray gt, pred;
+  long begin = 0, end = 0;
+  long total_frames = 0;
+  std::string gt_hash, pred_hash;
+  RenderOptions render;
+  DetectorOptions detector;  // image detector only
+  ShapeModel shape_model;
+  std::string detector_id, model_hash;
+  std::string cache_key_text, cache_entry;
+};
+
+Setup Load(const ScoreJobOptions& o, bool need_pred) {
+  Setup s;
+  s.avatar_path = ResolveAvatar(o.avatar);
+  s.avatar = LoadAvatar(s.avatar_path);
+  const std::string scheme_path = SchemePathForAvatar(s.avatar_path);
+  s.scheme = LoadLandmarkScheme(scheme_path);
+  CheckAvatarAgainstScheme(s.avatar, s.scheme);
+  s.regions = RegionsFromScheme(s.scheme);
+  s.geometry = SelectGeometryRegions(s.avatar);
+
+  s.gt = LoadSequenceFor(o.gt, s.avatar);
+  long t = static_cast<long>(s.gt.rows());
+  if (need_pred) {
+    s.pred = LoadSequenceFor(o.pred, s.avatar);
+    const long tp = static_cast<long>(s.pred.rows());
+    if (tp != t && !o.trim)
+      throw InputError(o.pred + ": " + std::to_string(tp) + " frames, but the GT " + o.gt +
+                       " has " + std::to_string(t) + " (pass --trim to score the common length)");
+    t = std::min(t, tp);
+    s.pred_hash = HashFile(o.pred);
+  }
+  s.total_frames = t;
+  const FrameRange r =
+      (o.frames.empty() ? FrameRange{} : FrameRange::Parse(o.frames)).Resolve(t, o.gt);
+  s.begin = r.begin;
+  s.end = r.end;
+  s.gt_hash = HashFile(o.gt);
+
+  s.render = o.render;
+  s.render.aovs = false;  // the detector reads colour only; the oracle uses Visible()
+  s.render.threads = 1;   // parallelism is over frames (one renderer per worker)
+
+  if (o.detector == "image") {
+    const std::string model =
+        o.landmark_model.empty() ? DefaultLandmarkModelPath() : o.landmark_model;
+    s.detector.model = model;
+    s.detector.parts = InstalledPartModels(model, s.scheme);
+    LandmarkDetector probe(s.detector);
+    if (probe.points() != s.scheme.size())
+      throw InputError(model + ": model has " + std::to_string(probe.points()) +
+                       " landmarks, scheme " + s.scheme.name + " has " +
+                       std::to_string(s.scheme.size()));
+    s.detector_id = probe.id() + (o.refine ? "+ceres" : "");
+    s.model_hash = probe.model_hash();
+    if (o.refine) s.shape_model = ReadShapeModel(model + ".shape.npy");
+  } else {
+    s.detector_id = "oracle";
+  }
+
+  // The cache key: every input the GT landmarks depend on.
+  char range[64];
+  std::snprintf(range, sizeof(range), "%ld:%ld", s.begin, s.end);
+  s.cache_key_text = std::string("avatar-eval gt landmarks v1\n") + "avatar " +
+                     AvatarHash(s.avatar_path, scheme_path) + "\n" + "gt " + s.gt_hash +
+                     " frames " + range + "\n" + "detector " + s.detector_id + " " + s.model_hash +
+                     "\n" + "render " + std::to_string(s.render.width) + "x" +
+                     std::to_string(s.render.height) + " spp " + std::to_string(s.render.spp) +
+                     " shadows " + std::to_string(s.render.shadows) + "\n";
+  return s;
+}
+
+// One frame worker: its own frames, renderer and detector (neither is
+// thread-safe), sharing the read-only Setup.
+struct Worker {
+  Worker(const Setup& s, bool image_detector) : decoder(s.avatar), renderer(s.avatar, s.render) {
+    if (image_detector) detector = std::make_unique<LandmarkDetector>(s.detector);
+    dynamics = UpperFaceDynamics(s.geometry.upper_face);
+  }
+  Decoder decoder;
+  Renderer renderer;
+  std::unique_ptr<LandmarkDetector> detector;
+  Frame gt_frame, pred_frame;
+  Image image;
+  std::vector<float> weights;
+  UpperFaceDynamics dynamics;
+  ScoreTimings time;  // sums, ms
+};
+
+// Landmarks of the frame `w.renderer` holds (after Render, or Update for the
+// oracle); true when found. Detected points are all reported visible: the
+// image detector has no notion of occlusion.
+bool Detect(const Setup& s, const ScoreJobOptions& o, Worker& w, const Frame& frame, float* xy,
+            uint8_t* vis) {
+  if (!w.detector) {
+    ProjectOracle(s.avatar, frame, w.renderer, xy, vis);
+    return true;
+  }
+  if (!w.detector->Detect(w.image, xy)) {
+    std::fill_n(xy, 2 * s.scheme.size(), std::numeric_limits<float>::quiet_NaN());
+    std::fill_n(vis, s.scheme.size(), 0);
+    return false;
+  }
+  if (o.refine) RefineShape(s.shape_model, o.refine_options, xy, s.scheme.size(), xy);
+  std::fill_n(vis, s.scheme.size(), 1);
+  return true;
+}
+
+// Decodes frame t of `seq` into `frame`.
+void DecodeInto(const Setup& s, Worker& w, const NpyArray& seq, const std::string& context, long t,
+                Frame* frame) {
+  const size_t d = seq.cols();
+  w.weights.assign(seq.data.begin() + t * d, seq.data.begin() + (t + 1) * d);
+  w.decoder.Decode(w.weights.data(), d, frame, context, t);
+  (void)s;
+}
+
+std::string CacheEntryDir(const ScoreJobOptions& o, const Setup& s) {
+  const std::string dir = o.cache_dir.empty() ? DefaultCacheDir() : o.cache_dir;
+  return dir + "/gt-" + Hex16(Fnv1a(s.cache_key_text));
+}
+
+bool ReadCachedGt(const Setup& s, const std::string& entry, Landmarks* lm) {
+  if (!fs::exists(entry + "/gt.json")) return false;
+  std::ifstream key(entry + "/key.txt", std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(key)), std::istreambuf_iterator<char>());
+  if (text != s.cache_key_text) return false;  // a hash collision: recompute
+  *lm = ReadLandmarks(entry + "/gt");
+  return lm->frames == s.end - s.begin && lm->points == s.scheme.size();
+}
+
+// Stores GT landmarks as a cache entry: written into a private folder and
+// renamed into place, so a reader sees a whole entry or none.
+void WriteCachedGt(const Setup& s, const std::string& entry, const Landmarks& lm) {
+  std::error_code ec;
+  fs::create_directories(fs::path(entry).parent_path(), ec);
+  const std::string tmp = entry + ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) throw IoError(tmp + ": cannot create the cache entry: " + ec.message());
+  LandmarksInfo info;
+  info.scheme = s.scheme.name;
+  info.scheme_version = s.scheme.version;
+  info.detector = s.detector_id;
+  info.model_hash = s.model_hash;
+  info.source = s.avatar_path + " gt " + s.gt_hash;
+  WriteLandmarks(tmp + "/gt", lm, info);
+  {
+    std::ofstream key(tmp + "/key.txt", std::ios::binary);
+    key << s.cache_key_text;
+    if (!key) throw IoError(tmp + "/key.txt: write failed");
+  }
+  fs::rename(tmp, entry, ec);
+  if (ec) fs::remove_all(tmp, ec);  // another run stored the same entry first
+}
+
+// The frame loop: `workers` threads take chunks of frames in order; every
+// frame's results go to its own slot, so the output does not depend on the
+// thread count or the scheduling. `gt_cached` = GT landmarks given in `gt_lm`;
+// else they are computed into it. Without `pred`, only GT landmarks.
+struct LoopResult {
+  std::vector<FrameRecord> records;
+  UpperFaceDynamics dynamics;
+  ScoreTimings timings;  // per frame
+  int workers = 0;
+  double seconds = 0;
+};
+
+LoopResult RunFrames(const Setup& s, const ScoreJobOptions& o, bool score_pred, bool gt_cached,
+                     Landmarks* gt_lm) {
+  const long n = s.end - s.begin;
+  const int L = s.scheme.size();
+  int workers = o.render.threads > 0 ? o.render.threads
+                                     : static_cast<int>(std::thread::hardware_concurrency());
+  workers = static_cast<int>(std::max<long>(1, std::min<long>(std::max(1, workers), n)));
+  LoopResult out;
+  out.workers = workers;
+  out.records.assign(score_pred ? n : 0, FrameRecord{});
+  const bool image = o.detector == "image";
+
+  std::vector<std::unique_ptr<Worker>> pool;
+  for (int i = 0; i < workers; ++i) pool.push_back(std::make_unique<Worker>(s, image));
+
+  constexpr long kChunk = 4;
+  std::atomic<long> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::mutex error_mutex;
+  long error_frame = -1;
+  std::exception_ptr error;
+
+  auto work = [&](Worker& w) {
+    std::vector<float> pxy(2 * L);
+    std::vector<uint8_t> pvis(L);
+    while (!failed.load()) {
+      const long c0 = next.fetch_add(kChunk);
+      if (c0 >= n) break;
+      for (long i = c0; i < std::min(n, c0 + kChunk); ++i) {
+        const long t = s.begin + i;
+        try {
+          auto t0 = Clock::now();
+          DecodeInto(s, w, s.gt, o.gt, t, &w.gt_frame);
+          w.time.decode_ms += MsSince(t0);
+          float* gxy = gt_lm->frame_xy(static_cast<int>(i));
+          uint8_t* gvis = gt_lm->frame_visibility(static_cast<int>(i));
+          if (!gt_cached) {
+            t0 = Clock::now();
+            if (image)
+              w.renderer.Render(w.gt_frame, &w.image);
+            else
+              w.renderer.Update(w.gt_frame);
+            w.time.render_ms += MsSince(t0);
+            t0 = Clock::now();
+            gt_lm->found[i] = Detect(s, o, w, w.gt_frame, gxy, gvis) ? 1 : 0;
+            w.time.detect_ms += MsSince(t0);
+          }
+          if (score_pred) {
+            t0 = Clock::now();
+            DecodeInto(s, w, s.pred, o.pred, t, &w.pred_frame);
+            w.time.decode_ms += MsSince(t0);
+            t0 = Clock::now();
+            if (image)
+              w.renderer.Render(w.pred_frame, &w.image);
+            else
+              w.renderer.Update(w.pred_frame);
+            w.time.render_ms += MsSince(t0);
+            t0 = Clock::now();
+            const bool found = Detect(s, o, w, w.pred_frame, pxy.data(), pvis.data());
+            w.time.detect_ms += MsSince(t0);
+            t0 = Clock::now();
+            FrameRecord& r = out.records[i];
+            LandmarkFrame g{gxy, gvis, gt_lm->found[i] != 0};
+            LandmarkFrame p{pxy.data(), pvis.data(), found};
+            ScoreLandmarkFrame(s.regions, g, p, o.closure_threshold_px, &r);
+            ScoreGeometryFrame(s.geometry, w.gt_frame.positions, w.pred_frame.positions, &r);
+            w.dynamics.AddFrame(s.avatar.positions, w.gt_frame.positions, w.pred_frame.positions);
+            w.time.metrics_ms += MsSince(t0);
+          }
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (error_frame < 0 || t < error_frame) {
+            error_frame = t;
+            error = std::current_exception();
+          }
+          failed = true;
+          break;
+        }
+        done.fetch_add(1);
+      }
+    }
+  };
+
+  const auto t0 = Clock::now();
+  Progress progress(score_pred ? "score" : "gt landmarks", n);
+  std::vector<std::thread> threads;
+  for (int i = 1; i < workers; ++i) threads.emplace_back(work, std::ref(*pool[i]));
+  if (progress.enabled()) {
+    // Worker 0 runs on its own thread so this one can draw the progress line.
+    threads.emplace_back(work, std::ref(*pool[0]));
+    while (done.load() < n && !failed.load()) {
+      progress.Update(done.load());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  } else {
+    work(*pool[0]);
+  }
+  for (std::thread& th : threads) th.join();
+  progress.Finish();
+  if (error) std::rethrow_exception(error);
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  out.dynamics = UpperFaceDynamics(s.geometry.upper_face);
+  for (const auto& w : pool) {
+    if (score_pred) out.dynamics.Merge(w->dynamics);
+    out.timings.decode_ms += w->time.decode_ms / n;
+    out.timings.render_ms += w->time.render_ms / n;
+    out.timings.detect_ms += w->time.detect_ms / n;
+    out.timings.metrics_ms += w->time.metrics_ms / n;
+  }
+  return out;
+}
+
+std::string ScoreValidate(const ScoreJobOptions& o, bool need_pred) {
+  if (o.gt.empty()) return "--gt: the GT coefficient file is required";
+  if (need_pred && o.pred.empty()) return "--pred: the prediction file is required";
+  if (o.detector != "image" && o.detector != "oracle")
+    return "--detector = '" + o.detector + "': must be image or oracle";
+  if (!(o.fps > 0 && std::isfinite(o.fps)))
+    return "--fps = " + std::to_string(o.fps) + ": must be > 0";
+  if (!(o.closure_threshold_px > 0 && std::isfinite(o.closure_threshold_px)))
+    return "--closure-threshold = " + std::to_string(o.closure_threshold_px) + ": must be > 0";
+  if (o.render.threads < 0)
+    return "--threads = " + std::to_string(o.render.threads) + ": must be >= 0";
+  if (std::string p = o.refine_options.Validate(); !p.empty()) return p;
+  if (std::string p = o.summary.Validate(); !p.empty()) return p;
+  RenderOptions r = o.render;
+  r.threads = 0;
+  return r.Validate();
+}
+
+// GT landmarks of the setup's range, from the cache or computed (and stored).
+Landmarks GtLandmarks(const Setup& s, const ScoreJobOptions& o, bool* cached, std::string* entry) {
+  Landmarks lm;
+  *cached = false;
+  entry->clear();
+  if (o.use_cache) {
+    *entry = CacheEntryDir(o, s);
+    *cached = ReadCachedGt(s, *entry, &lm);
+  }
+  if (!*cached) {
+    lm.Resize(static_cast<int>(s.end - s.begin), s.scheme.size());
+    lm.image_width = s.render.width;
+    lm.image_height = s.render.height;
+  }
+  return lm;
+}
+
+}  // namespace
+
+std::string ScoreJobOptions::Validate() const { return ScoreValidate(*this, true); }
+
+std::string PrepareGtCache(const ScoreJobOptions& o, bool* was_cached) {
+  if (std::string p = ScoreValidate(o, false); !p.empty()) throw UsageError(p);
+  if (!o.use_cache) throw UsageError("--no-cache: nothing to prepare without a cache");
+  const Setup s = Load(o, false);
+  std::string entry;
+  Landmarks lm = GtLandmarks(s, o, was_cached, &entry);
+  if (!*was_cached) {
+    RunFrames(s, o, false, false, &lm);
+    WriteCachedGt(s, entry, lm);
+  }
+  return entry;
+}
+
+ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
+  if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
+  const Setup s = Load(o, true);
+  ScoreJobResult result;
+  Landmarks gt_lm = GtLandmarks(s, o, &result.gt_from_cache, &result.gt_cache_entry);
+  LoopResult loop = RunFrames(s, o, true, result.gt_from_cache, &gt_lm);
+  if (o.use_cache && !result.gt_from_cache) WriteCachedGt(s, result.gt_cache_entry, gt_lm);
+
+  SequenceScore seq;
+  seq.id = o.sequence_id.empty() ? Stem(o.gt) : o.sequence_id;
+  seq.subject = o.subject.empty() ? Stem(s.avatar_path) : o.subject;
+  seq.task = o.task;
+  seq.begin = s.begin;
+  seq.end = s.end;
+  seq.frames = std::move(loop.records);
+  seq.dynamics = std::move(loop.dynamics);
+
+  SequenceSource src;
+  src.avatar = o.avatar.empty() ? Stem(s.avatar_path) : o.avatar;
+  src.gt = o.gt;
+  src.pred = o.pred;
+  src.gt_hash = s.gt_hash;
+  src.pred_hash = s.pred_hash;
+  src.total_frames = s.total_frames;
+
+  Results& r = result.results;
+  r.model = o.model_name.empty() ? Stem(o.pred) : o.model_name;
+  r.settings.detector = o.detector;
+  r.settings.detector_id = s.detector_id;
+  r.settings.model_hash = s.model_hash;
+  r.settings.scheme = s.scheme.name;
+  r.settings.width = s.render.width;
+  r.settings.height = s.render.height;
+  r.settings.spp = s.render.spp;
+  r.settings.shadows = s.render.shadows;
+  r.settings.fps = o.fps;
+  r.settings.closure_threshold_px = o.closure_threshold_px;
+  r.settings.summary = o.summary;
+  r.sequences.push_back(std::move(seq));
+  r.sources.push_back(src);
+
+  result.pooled = Summarize({&r.sequences[0]}, o.summary);
+  result.frames = s.end - s.begin;
+  result.workers = loop.workers;
+  result.seconds = loop.seconds;
+  result.timings = loop.timings;
+
+  if (!o.out.empty()) {
+    StagedOutput staged(o.out);
+    WriteResults(r, kToolVersion, [&](const std::string& name) { return staged.Path(name); });
+    staged.Commit();
+  }
+  return result;
+}
+
+namespace {
+
+const MetricValue* Find(const std::vector<MetricValue>& ms, const std::string& name) {
+  for (const MetricValue& m : ms)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+std::string Value(const std::vector<MetricValue>& ms, const std::string& name, int digits = 4) {
+  const MetricValue* m = Find(ms, name);
+  if (!m || !std::isfinite(m->value)) return "-";
+  char buf[96];
+  if (m->has_ci)
+    std::snprintf(buf, sizeof(buf), "%.*g [%.*g, %.*g]", digits, m->value, digits, m->ci_low,
+                  digits, m->ci_high);
+  else
+    std::snprintf(buf, sizeof(buf), "%.*g", digits, m->value);
+  return buf;
+}
+
+}  // namespace
+
+std::string ScoreSummaryText(const ScoreJobResult& result) {
+  const Results& r = result.results;
+  const std::vector<MetricValue>& ms = result.pooled;
+  std::string out;
+  TableOptions t;
+  t.intervals = false;
+  t.title = "Landmark error (MSE, px^2, " + r.settings.detector + " detector, " +
+            std::to_string(r.settings.width) + "x" + std::to_string(r.settings.height) + ", " +
+            std::to_string(r.settings.spp) + " spp) and lip-closure F1";
+  out += RenderTable({TableRow{r.model, ms}}, t);
+  out += "\n";
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-10s %-34s %-34s %-34s %s\n", "region", "MSE (px^2) [95% CI]",
+                "RMSE (px) [95% CI]", "mean distance (px) [95% CI]", "excluded");
+  out += line;
+  for (const std::string& region : MetricRegionNames()) {
+    std::snprintf(line, sizeof(line), "%-10s %-34s %-34s %-34s %s\n", region.c_str(),
+                  Value(ms, region + ".mse_px2").c_str(), Value(ms, region + ".rmse_px").c_str(),
+                  Value(ms, region + ".mean_dist_px").c_str(),
+                  Value(ms, region + ".excluded").c_str());
+    out += line;
+  }
+  out += "lip closure (frames): F1 " + Value(ms, "lip_closure.f1") + ", precision " +
+         Value(ms, "lip_closure.precision") + ", recall " + Value(ms, "lip_closure.recall") +
+         "; closed frames GT " + Value(ms, "lip_closure.gt_closed_frames") + ", prediction " +
+         Value(ms, "lip_closure.pred_closed_frames") + "\n";
+  out += "lip closure (events, +-" + std::to_string(r.settings.summary.event_tolerance_frames) +
+         " frames): F1 " + Value(ms, "lip_closure.event_f1") + ", precision " +
+         Value(ms, "lip_closure.event_precision") + ", recall " +
+         Value(ms, "lip_closure.event_recall") + "\n";
+  out += "geometry: lip vertex error max L2^2 " + Value(ms, "geometry.lve_max_sq_mm2") +
+         " mm^2, max L2 " + Value(ms, "geometry.lve_max_mm") + " mm, centred max L2 " +
+         Value(ms, "geometry.lve_centred_max_mm") + " mm; mean vertex error " +
+         Value(ms, "geometry.mve_mm") + " mm; upper-face dynamics deviation " +
+         Value(ms, "geometry.fdd_mm") + " mm (abs " + Value(ms, "geometry.fdd_abs_mm") + " mm)\n";
+  std::snprintf(line, sizeof(line),
+                "%ld frames in %.1f s (%.1f frames/s, %d workers%s); per frame and worker: decode "
+                "%.2f ms, render %.2f ms, landmarks %.2f ms, metrics %.2f ms\n",
+                result.frames, result.seconds,
+                result.seconds > 0 ? result.frames / result.seconds : 0.0, result.workers,
+                result.gt_from_cache ? ", GT landmarks from cache" : "", result.timings.decode_ms,
+                result.timings.render_ms, result.timings.detect_ms, result.timings.metrics_ms);
+  out += line;
+  return out;
+}
+
+}  // namespace ae

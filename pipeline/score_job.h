@@ -1,0 +1,86 @@
+// `avatar-eval score`: the paper's protocol end to end on one sequence. The
+// GT and the predicted coefficients are decoded, rendered and landmarked frame
+// by frame in memory (in parallel, deterministically), per-frame records are
+// computed (metrics/frame_record.h, metrics/geometry.h) and summarized; GT
+// landmarks are cached by content hash (pipeline/gt_cache.h) so scoring
+// another model against the same GT renders only the prediction.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "landmarks/shape_model.h"
+#include "metrics/results_io.h"
+#include "metrics/summary.h"
+#include "render/renderer.h"
+
+namespace ae {
+
+struct ScoreJobOptions {
+  std::string avatar;  // built-in name or .gltf/.glb path; empty = default avatar
+  std::string gt;      // (T, D) GT coefficients, .npy
+  std::string pred;    // (T', D) predicted coefficients, .npy
+  std::string frames;  // "A:B" half-open range of the GT's frames; empty = all
+  // A length mismatch is an error unless `trim`: then both are cut to the
+  // shorter length (before `frames` applies).
+  bool trim = false;
+  double fps = 100;  // frame rate of both sequences (for reports and tolerances)
+
+  std::string detector = "image";  // "image" (OpenCV on the renders) or "oracle"
+  std::string landmark_model;      // empty = DefaultLandmarkModelPath()
+  bool refine = true;              // Ceres shape refinement (image detector)
+  RefineOptions refine_options;
+
+  std::string model_name;   // label of the model; empty = the prediction file's stem
+  std::string sequence_id;  // empty = the GT file's stem
+  std::string subject;      // empty = the avatar's name
+  std::string task;         // free text, e.g. "descriptive"; may be empty
+
+  // GT landmark cache folder; empty = $AVATAR_EVAL_CACHE, else
+  // $XDG_CACHE_HOME/avatar-eval, else $HOME/.cache/avatar-eval.
+  std::string cache_dir;
+  bool use_cache = true;
+
+  std::string out;  // results folder (results.json + per-frame arrays); empty = print only
+
+  // Render settings: width, height, spp, shadows; `threads` is the number of
+  // frame workers (0 = all hardware threads), each rendering single-threaded.
+  RenderOptions render;
+  double closure_threshold_px = 2.0;
+  SummaryOptions summary;
+
+  std::string Validate() const;
+};
+
+// Mean per-frame cost of each stage, milliseconds of one worker.
+struct ScoreTimings {
+  double decode_ms = 0;   // GT + prediction decode
+  double render_ms = 0;   // BVH refit + trace/shade (prediction; GT when not cached)
+  double detect_ms = 0;   // landmark detection/projection (+ refinement)
+  double metrics_ms = 0;  // per-frame records
+};
+
+struct ScoreJobResult {
+  Results results;                  // one sequence
+  std::vector<MetricValue> pooled;  // Summarize over it
+  bool gt_from_cache = false;
+  std::string gt_cache_entry;  // folder of the cache entry used or made; empty without cache
+  long frames = 0;
+  int workers = 0;
+  double seconds = 0;  // wall clock of the frame loop
+  ScoreTimings timings;
+};
+
+// Throws ae::Error; writes nothing under `out` unless everything succeeded.
+ScoreJobResult RunScoreJob(const ScoreJobOptions& options);
+
+// Fills the GT cache entry of `options` (no prediction needed); returns the
+// entry's folder. Used by batch runs to render each GT once.
+std::string PrepareGtCache(const ScoreJobOptions& options, bool* was_cached);
+
+// The Table-1-style text summary `score` prints: a row of per-region MSE
+// (px^2) with the lip-closure F1, then RMSE / mean distance per region,
+// closure details and geometry, every value with its unit and interval.
+std::string ScoreSummaryText(const ScoreJobResult& result);
+
+}  // namespace ae

@@ -1,0 +1,124 @@
+#include "pipeline/table_job.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "decoder/error.h"
+
+namespace ae {
+namespace {
+
+using nlohmann::json;
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
+  try {
+    json doc = json::parse(in);
+    if (!doc.is_object() || doc.value("schema", "") != "avatar-eval/results")
+      throw InputError(path + ": schema: expected 'avatar-eval/results'");
+    if (!doc.contains("version") || doc["version"] != 1)
+      throw InputError(
+          path + ": version = " + (doc.contains("version") ? doc["version"].dump() : "missing") +
+          ": this build reads version 1");
+    return doc;
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  }
+}
+
+std::vector<MetricValue> Metrics(const json& block, const std::string& path,
+                                 const std::string& where) {
+  if (!block.is_object() || !block.contains("metrics") || !block["metrics"].is_object())
+    throw InputError(path + ": " + where + ".metrics: missing or not an object");
+  std::vector<MetricValue> out;
+  for (auto it = block["metrics"].begin(); it != block["metrics"].end(); ++it) {
+    const json& m = it.value();
+    MetricValue v;
+    v.name = it.key();
+    if (!m.is_object() || !m.contains("value") || !(m["value"].is_number() || m["value"].is_null()))
+      throw InputError(path + ": " + where + ".metrics." + it.key() +
+                       ".value: missing or not a number");
+    v.value =
+        m["value"].is_null() ? std::numeric_limits<double>::quiet_NaN() : m["value"].get<double>();
+    v.unit = m.value("unit", "");
+    v.better = m.value("better", "none");
+    if (m.contains("ci95") && m["ci95"].is_array() && m["ci95"].size() == 2 &&
+        m["ci95"][0].is_number() && m["ci95"][1].is_number()) {
+      v.has_ci = true;
+      v.ci_low = m["ci95"][0].get<double>();
+      v.ci_high = m["ci95"][1].get<double>();
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string TableJobOptions::Validate() const {
+  if (results.empty()) return "RESULTS: at least one results.json is required";
+  if (by != "pooled" && by != "task" && by != "subject" && by != "sequence")
+    return "--by = '" + by + "': must be pooled, task, subject or sequence";
+  return table.Validate();
+}
+
+std::string RunTableJob(const TableJobOptions& o) {
+  if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
+  std::vector<std::string> group_order;
+  std::map<std::string, std::vector<TableRow>> groups;
+  std::vector<TableRow> rows;
+  for (const std::string& path : o.results) {
+    const json doc = ReadJson(path);
+    const std::string model =
+        doc.value("model", std::filesystem::path(path).parent_path().string());
+    if (o.by == "pooled") {
+      rows.push_back(TableRow{model, Metrics(doc.value("pooled", json()), path, "pooled")});
+    } else if (o.by == "sequence") {
+      const json seqs = doc.value("sequences", json::array());
+      for (size_t i = 0; i < seqs.size(); ++i)
+        rows.push_back(TableRow{model + " / " + seqs[i].value("id", "?"),
+                                Metrics(seqs[i], path, "sequences[" + std::to_string(i) + "]")});
+    } else {
+      const json g = doc.value("groups", json::object()).value(o.by, json::object());
+      for (auto it = g.begin(); it != g.end(); ++it) {
+        if (!groups.count(it.key())) group_order.push_back(it.key());
+        groups[it.key()].push_back(
+            TableRow{model, Metrics(it.value(), path, "groups." + o.by + "." + it.key())});
+      }
+    }
+  }
+  std::string text;
+  if (o.by == "pooled" || o.by == "sequence") {
+    text = RenderTable(rows, o.table);
+  } else {
+    for (const std::string& key : group_order) {
+      TableOptions t = o.table;
+      t.title = (o.table.title.empty() ? "" : o.table.title + ": ") + o.by + " = " + key;
+      text += RenderTable(groups[key], t);
+      if (o.table.format != "csv") text += "\n";
+    }
+  }
+  if (!o.out.empty()) {
+    const std::string tmp = o.out + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      if (!out) throw IoError(tmp + ": cannot open for writing: " + std::strerror(errno));
+      out << text;
+      if (!out) throw IoError(tmp + ": write failed");
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, o.out, ec);
+    if (ec) throw IoError(o.out + ": cannot rename into place: " + ec.message());
+  }
+  return text;
+}
+
+}  // namespace ae

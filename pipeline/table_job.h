@@ -1,0 +1,27 @@
+// `avatar-eval table`: renders results.json files as the paper's tables
+// (rows = models, columns = per-region landmark MSE and lip-closure F1), from
+// the metric values stored in the JSON; nothing is recomputed.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "metrics/table.h"
+
+namespace ae {
+
+struct TableJobOptions {
+  std::vector<std::string> results;  // results.json files (one model each)
+  // "pooled": one row per file; "task" / "subject": one table per group value
+  // (rows = models); "sequence": one row per (model, sequence).
+  std::string by = "pooled";
+  TableOptions table;  // format, columns, digits, intervals
+  std::string out;     // file to write (atomically); empty = return only
+  std::string Validate() const;
+};
+
+// The rendered text (also written to `out` when set). Throws ae::Error
+// (kInput naming the file and field for a malformed results file).
+std::string RunTableJob(const TableJobOptions& options);
+
+}  // namespace ae

@@ -1,0 +1,163 @@
+#include "metrics/frame_record.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "decoder/error.h"
+#include "metrics_test_util.h"
+
+namespace ae {
+namespace {
+
+using test::MakeFrame;
+using test::TestFrame;
+using test::TestRegions;
+
+TEST(FrameRecord, RegionNamesInTableOrder) {
+  const auto& n = MetricRegionNames();
+  EXPECT_EQ(n[kEyebrows], "eyebrows");
+  EXPECT_EQ(n[kEyes], "eyes");
+  EXPECT_EQ(n[kNose], "nose");
+  EXPECT_EQ(n[kMouth], "mouth");
+  EXPECT_EQ(n[kJaw], "jaw");
+  EXPECT_EQ(n[kAll], "all");
+}
+
+TEST(ScoreLandmarkFrame, ExactErrorsPerRegion) {
+  const LandmarkRegions regions = TestRegions();
+  const TestFrame gt = MakeFrame(true), pred = MakeFrame(false, 3, 4);
+  FrameRecord r;
+  ScoreLandmarkFrame(regions, gt.view(), pred.view(), 2.0, &r);
+  // Every landmark moves by (3, 4) except the lower lip points 6 and 8,
+  // which move by (3, 14) because the prediction's mouth is open by 10 px.
+  const double lower = 3.0 * 3.0 + 14.0 * 14.0;
+  EXPECT_EQ(r.sq_px2[kEyebrows], 50.0);
+  EXPECT_EQ(r.dist_px[kEyebrows], 10.0);
+  EXPECT_EQ(r.count[kEyebrows], 2);
+  EXPECT_EQ(r.excluded[kEyebrows], 0);
+  EXPECT_EQ(r.sq_px2[kNose], 25.0);
+  EXPECT_EQ(r.count[kNose], 1);
+  EXPECT_EQ(r.sq_px2[kMouth], 50.0 + 2 * lower);
+  EXPECT_EQ(r.dist_px[kMouth], 10.0 + 2 * std::sqrt(lower));
+  EXPECT_EQ(r.count[kMouth], 4);
+  EXPECT_EQ(r.sq_px2[kAll], 8 * 25.0 + 2 * lower);
+  EXPECT_EQ(r.count[kAll], 10);
+  EXPECT_EQ(r.excluded[kAll], 0);
+  EXPECT_EQ(r.gt_found, 1);
+  EXPECT_EQ(r.pred_found, 1);
+  EXPECT_EQ(r.gt_lip_gap_px, 0.0f);
+  EXPECT_EQ(r.pred_lip_gap_px, 10.0f);
+  EXPECT_EQ(r.gt_closed, 1);
+  EXPECT_EQ(r.pred_closed, 0);
+}
+
+TEST(ScoreLandmarkFrame, InvisibleAndNonFinitePointsAreExcluded) {
+  const LandmarkRegions regions = TestRegions();
+  TestFrame gt = MakeFrame(false), pred = MakeFrame(false, 3, 4);
+  pred.visibility[0] = 0;                                        // an eyebrow
+  gt.visibility[4] = 0;                                          // the nose
+  pred.xy[2 * 9 + 1] = std::numeric_limits<float>::quiet_NaN();  // the jaw
+  pred.visibility[5] = 2;                                        // not 1: not visible
+  FrameRecord r;
+  ScoreLandmarkFrame(regions, gt.view(), pred.view(), 2.0, &r);
+  EXPECT_EQ(r.sq_px2[kEyebrows], 25.0);
+  EXPECT_EQ(r.count[kEyebrows], 1);
+  EXPECT_EQ(r.excluded[kEyebrows], 1);
+  EXPECT_EQ(r.sq_px2[kNose], 0.0);
+  EXPECT_EQ(r.dist_px[kNose], 0.0);
+  EXPECT_EQ(r.count[kNose], 0);
+  EXPECT_EQ(r.excluded[kNose], 1);
+  EXPECT_EQ(r.count[kJaw], 0);
+  EXPECT_EQ(r.excluded[kJaw], 1);
+  EXPECT_EQ(r.count[kMouth], 3);
+  EXPECT_EQ(r.sq_px2[kMouth], 75.0);
+  EXPECT_EQ(r.count[kAll], 6);
+  EXPECT_EQ(r.excluded[kAll], 4);
+  EXPECT_EQ(r.sq_px2[kAll], 150.0);
+  // Point 5 (an upper lip) is invisible in the prediction: closure unknown.
+  EXPECT_TRUE(std::isnan(r.pred_lip_gap_px));
+  EXPECT_EQ(r.pred_closed, 0);
+  EXPECT_EQ(r.gt_lip_gap_px, 10.0f);
+}
+
+TEST(ScoreLandmarkFrame, FaceNotFoundExcludesEveryPoint) {
+  const LandmarkRegions regions = TestRegions();
+  const TestFrame gt = MakeFrame(true);
+  TestFrame pred = MakeFrame(true);
+  pred.found = false;
+  FrameRecord r;
+  r.sq_px2[kAll] = 99;  // overwritten
+  ScoreLandmarkFrame(regions, gt.view(), pred.view(), 2.0, &r);
+  for (int k = 0; k < kMetricRegionCount; ++k) {
+    EXPECT_EQ(r.count[k], 0);
+    EXPECT_EQ(r.excluded[k], static_cast<int32_t>(regions.indices[k].size()));
+    EXPECT_EQ(r.sq_px2[k], 0.0);
+  }
+  EXPECT_EQ(r.pred_found, 0);
+  EXPECT_EQ(r.pred_closed, 0);
+  EXPECT_TRUE(std::isnan(r.pred_lip_gap_px));
+  EXPECT_EQ(r.gt_closed, 1);
+
+  // A frame without a face needs no positions.
+  LandmarkFrame none{nullptr, nullptr, false};
+  ScoreLandmarkFrame(regions, gt.view(), none, 2.0, &r);
+  EXPECT_EQ(r.count[kAll], 0);
+}
+
+TEST(ScoreLandmarkFrame, NullVisibilityMeansEveryPointVisible) {
+  const LandmarkRegions regions = TestRegions();
+  const TestFrame gt = MakeFrame(false), pred = MakeFrame(false, 0, 1);
+  FrameRecord r;
+  ScoreLandmarkFrame(regions, {gt.xy.data(), nullptr, true}, {pred.xy.data(), nullptr, true}, 2.0,
+                     &r);
+  EXPECT_EQ(r.count[kAll], 10);
+  EXPECT_EQ(r.sq_px2[kAll], 10.0);
+}
+
+TEST(ScoreLandmarkFrame, ClosureThresholdIsInclusive) {
+  const LandmarkRegions regions = TestRegions();
+  TestFrame f = MakeFrame(true);
+  f.xy[2 * 8 + 1] = f.xy[2 * 7 + 1] + 2.0f;  // second pair exactly 2 px apart
+  FrameRecord r;
+  ScoreLandmarkFrame(regions, f.view(), f.view(), 2.0, &r);
+  EXPECT_EQ(r.gt_lip_gap_px, 2.0f);
+  EXPECT_EQ(r.gt_closed, 1);
+  EXPECT_EQ(r.pred_closed, 1);
+  ScoreLandmarkFrame(regions, f.view(), f.view(), 1.999, &r);
+  EXPECT_EQ(r.gt_closed, 0);
+  // The gap is Euclidean: (1.5, 2) px apart is 2.5 px.
+  f.xy[2 * 8] = f.xy[2 * 7] + 1.5f;
+  EXPECT_EQ(LipGap(regions, f.view()), 2.5f);
+}
+
+TEST(LipGap, UndeterminedCases) {
+  LandmarkRegions regions = TestRegions();
+  TestFrame f = MakeFrame(true);
+  EXPECT_EQ(LipGap(regions, f.view()), 0.0f);
+  f.xy[2 * 7] = std::numeric_limits<float>::infinity();
+  EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
+  f = MakeFrame(true);
+  f.visibility[8] = 0;
+  EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
+  f = MakeFrame(true);
+  regions.inner_lip_pairs.clear();
+  EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
+}
+
+TEST(ScoreLandmarkFrame, RejectsBadIndicesAndThresholds) {
+  LandmarkRegions regions = TestRegions();
+  const TestFrame f = MakeFrame(true);
+  FrameRecord r;
+  regions.indices[kNose] = {10};
+  EXPECT_THROW(ScoreLandmarkFrame(regions, f.view(), f.view(), 2.0, &r), Error);
+  regions = TestRegions();
+  EXPECT_THROW(ScoreLandmarkFrame(regions, f.view(), f.view(), -1.0, &r), Error);
+  EXPECT_THROW(ScoreLandmarkFrame(regions, f.view(), f.view(), std::nan(""), &r), Error);
+  regions.inner_lip_pairs = {{5, -1}};
+  EXPECT_THROW(LipGap(regions, f.view()), Error);
+}
+
+}  // namespace
+}  // namespace ae

@@ -1,0 +1,64 @@
+// Throughput of `score` with the GT landmarks cached (the batch case: many
+// models against one GT), 960x640, 2 frame workers, at 1 and 4 spp, for the
+// image detector and the oracle. Prints one row per configuration with
+// frames/s and the share of worker time per stage; compare rows between
+// commits on a quiet machine.
+//
+//   <build>/tests/pipeline/score_benchmark [frames (default 400)] [workers (default 2)]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "decoder/error.h"
+#include "pipeline/score_job.h"
+
+int main(int argc, char** argv) {
+  const long frames = argc > 1 ? std::atol(argv[1]) : 400;
+  const int workers = argc > 2 ? std::atoi(argv[2]) : 2;
+  const std::string demo = std::string(AE_ASSET_DIR) + "/demo/";
+  const std::string cache = std::string(AE_TEST_TMP_DIR) + "/score_benchmark_cache";
+  std::printf(
+      "score throughput, GT cached: amara_descriptive frames 1000:%ld vs delay_80ms, "
+      "960x640, %d workers\n\n",
+      1000 + frames, workers);
+  std::printf(
+      "| detector | spp | frames | seconds | frames/s | decode | render | landmarks | "
+      "metrics |\n|---|---|---|---|---|---|---|---|---|\n");
+  try {
+    for (const char* detector : {"image", "oracle"}) {
+      for (int spp : {1, 4}) {
+        if (std::string(detector) == "oracle" && spp == 4) continue;  // no pixels are traced
+        ae::ScoreJobOptions o;
+        o.avatar = "amara";
+        o.gt = demo + "gt/amara_descriptive.npy";
+        o.pred = demo + "predictions/delay_80ms/amara_descriptive.npy";
+        o.frames = "1000:" + std::to_string(1000 + frames);
+        o.detector = detector;
+        o.render.spp = spp;
+        o.render.threads = workers;
+        o.cache_dir = cache;
+        o.summary.bootstrap.resamples = 0;
+        bool cached = false;
+        ae::PrepareGtCache(o, &cached);
+        const auto t0 = std::chrono::steady_clock::now();
+        const ae::ScoreJobResult r = ae::RunScoreJob(o);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const ae::ScoreTimings& t = r.timings;
+        const double sum = t.decode_ms + t.render_ms + t.detect_ms + t.metrics_ms;
+        std::printf("| %s | %d | %ld | %.2f | %.1f | %.0f%% | %.0f%% | %.0f%% | %.0f%% |\n",
+                    detector, spp, r.frames, wall, r.frames / r.seconds, 100 * t.decode_ms / sum,
+                    100 * t.render_ms / sum, 100 * t.detect_ms / sum, 100 * t.metrics_ms / sum);
+        std::fflush(stdout);
+      }
+    }
+  } catch (const ae::Error& e) {
+    std::fprintf(stderr, "score_benchmark: %s\n", e.what());
+    return 1;
+  }
+  std::printf(
+      "\nframes/s = frames / frame-loop wall time (setup and loading excluded; the "
+      "seconds column includes them). Stage shares are of summed worker time.\n");
+  return 0;
+}
