@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "assets/arkit.h"
 #include "assets/demo/curve_util.h"

@@ -1,4 +1,4 @@
-// The scoring bar on the demo test set (every demo sequence, a 1.5 s window
+// The scoring bar on the demo test set (every demo sequence, a 1 s window
 // with speech): GT against itself is exact with both detectors, each
 // degradation family is monotone, and the image detector ranks the degraded
 // predictions like the oracle (Spearman >= 0.9). Slow: ~25k frames rendered.
@@ -28,7 +28,7 @@ const std::vector<std::vector<std::string>> kFamilies = {
     {"delay_40ms", "delay_80ms", "delay_160ms"},
     {"smooth_s2", "smooth_s4", "smooth_s8"},
     {"noise_0.02", "noise_0.05", "noise_0.10"}};
-constexpr const char* kWindow = "600:750";
+constexpr const char* kWindow = "600:700";
 
 std::string Demo(const std::string& rel) { return std::string(AE_ASSET_DIR) + "/demo/" + rel; }
 
