@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -19,7 +21,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Abs(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
+// Inputs under the working folder are named relative to it (make runs from
+// there), so results written by a batch name the same files on every clone;
+// others by absolute path.
+std::string Abs(const std::string& p) {
+  const fs::path abs = fs::absolute(p).lexically_normal();
+  const fs::path rel = abs.lexically_relative(fs::current_path());
+  if (!rel.empty() && *rel.begin() != "..") return rel.string();
+  return abs.string();
+}
 
 // Make treats spaces, '#', '$' and ':' in file names specially; refuse them
 // rather than produce a fragment that silently misbehaves.
@@ -29,6 +39,29 @@ std::string MakeSafe(const std::string& p, const std::string& what) {
       throw InputError(what + " '" + p + "': contains '" + std::string(1, c) +
                        "', which Make cannot use in a file name");
   return p;
+}
+
+// A free-text label (subject, task) or avatar as one word of a recipe line:
+// kept as is when it is plainly safe, else single-quoted for the shell, with
+// '$' doubled for Make. A newline cannot be put in a recipe line.
+std::string ShellWord(const std::string& s, const std::string& what) {
+  if (s.find('\n') != std::string::npos || s.find('\r') != std::string::npos)
+    throw InputError(what + " '" + s + "': contains a line break");
+  bool plain = !s.empty();
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_-.,+/=@", c) != nullptr))
+      plain = false;
+  if (plain) return s;
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'')
+      q += "'\\''";
+    else if (c == '$')
+      q += "$$";
+    else
+      q += c;
+  }
+  return q + "'";
 }
 
 long Rows(const std::string& path) {
@@ -76,11 +109,15 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     const long step = o.shard_frames > 0 ? o.shard_frames : r.size();
     for (long b = r.begin; b < r.end; b += step) shards.push_back({b, std::min(r.end, b + step)});
     result.shards += static_cast<int>(shards.size());
-    const std::string avatar = "--avatar " + MakeSafe(s.avatar, "sequence " + s.id + " avatar");
+    const std::string avatar =
+        "--avatar " + ShellWord(MakeSafe(s.avatar, "sequence " + s.id + " avatar"),
+                                "sequence " + s.id + " avatar");
     char fps[32];
     std::snprintf(fps, sizeof(fps), "%.17g", s.fps);
-    const std::string labels = " --id " + s.id + " --subject " + s.subject +
-                               (s.task.empty() ? "" : " --task " + s.task) + " --fps " + fps;
+    const std::string labels =
+        " --id " + s.id + " --subject " + ShellWord(s.subject, "sequence " + s.id + " subject") +
+        (s.task.empty() ? "" : " --task " + ShellWord(s.task, "sequence " + s.id + " task")) +
+        " --fps " + fps;
     for (const auto& [b, e] : shards) {
       const std::string range = std::to_string(b) + ":" + std::to_string(e);
       const std::string tag = s.id + "." + std::to_string(b) + "-" + std::to_string(e);

@@ -52,7 +52,7 @@ Manifest ReadManifest(const std::string& path) {
                        ": expected a string");
     return o[key].get<std::string>();
   };
-  if (!doc.is_object() || doc.value("schema", "") != "avatar-eval/manifest")
+  if (!doc.is_object() || !doc.contains("schema") || doc["schema"] != "avatar-eval/manifest")
     throw InputError(path + ": schema: expected 'avatar-eval/manifest'");
   if (!doc.contains("version") || doc["version"] != 1)
     throw InputError(path + ": version = " +

@@ -22,7 +22,7 @@ json ReadJson(const std::string& path) {
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
   try {
     json doc = json::parse(in);
-    if (!doc.is_object() || doc.value("schema", "") != "avatar-eval/results")
+    if (!doc.is_object() || !doc.contains("schema") || doc["schema"] != "avatar-eval/results")
       throw InputError(path + ": schema: expected 'avatar-eval/results'");
     if (!doc.contains("version") || doc["version"] != 1)
       throw InputError(
@@ -32,6 +32,11 @@ json ReadJson(const std::string& path) {
   } catch (const json::parse_error& e) {
     throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
   }
+}
+
+std::string StringOr(const json& o, const char* key, const std::string& fallback) {
+  return o.is_object() && o.contains(key) && o[key].is_string() ? o[key].get<std::string>()
+                                                                : fallback;
 }
 
 std::vector<MetricValue> Metrics(const json& block, const std::string& path,
@@ -48,8 +53,8 @@ std::vector<MetricValue> Metrics(const json& block, const std::string& path,
                        ".value: missing or not a number");
     v.value =
         m["value"].is_null() ? std::numeric_limits<double>::quiet_NaN() : m["value"].get<double>();
-    v.unit = m.value("unit", "");
-    v.better = m.value("better", "none");
+    v.unit = StringOr(m, "unit", "");
+    v.better = StringOr(m, "better", "none");
     if (m.contains("ci95") && m["ci95"].is_array() && m["ci95"].size() == 2 &&
         m["ci95"][0].is_number() && m["ci95"][1].is_number()) {
       v.has_ci = true;
@@ -78,16 +83,22 @@ std::string RunTableJob(const TableJobOptions& o) {
   for (const std::string& path : o.results) {
     const json doc = ReadJson(path);
     const std::string model =
-        doc.value("model", std::filesystem::path(path).parent_path().string());
+        StringOr(doc, "model", std::filesystem::path(path).parent_path().string());
     if (o.by == "pooled") {
-      rows.push_back(TableRow{model, Metrics(doc.value("pooled", json()), path, "pooled")});
+      rows.push_back(TableRow{
+          model, Metrics(doc.contains("pooled") ? doc["pooled"] : json(), path, "pooled")});
     } else if (o.by == "sequence") {
-      const json seqs = doc.value("sequences", json::array());
+      const json seqs = doc.contains("sequences") && doc["sequences"].is_array() ? doc["sequences"]
+                                                                                 : json::array();
       for (size_t i = 0; i < seqs.size(); ++i)
-        rows.push_back(TableRow{model + " / " + seqs[i].value("id", "?"),
+        rows.push_back(TableRow{model + " / " + StringOr(seqs[i], "id", "?"),
                                 Metrics(seqs[i], path, "sequences[" + std::to_string(i) + "]")});
     } else {
-      const json g = doc.value("groups", json::object()).value(o.by, json::object());
+      const json groups_doc = doc.contains("groups") ? doc["groups"] : json::object();
+      const json g =
+          groups_doc.is_object() && groups_doc.contains(o.by) && groups_doc[o.by].is_object()
+              ? groups_doc[o.by]
+              : json::object();
       for (auto it = g.begin(); it != g.end(); ++it) {
         if (!groups.count(it.key())) group_order.push_back(it.key());
         groups[it.key()].push_back(

@@ -38,3 +38,20 @@ target_link_libraries(score_benchmark PRIVATE ae_pipeline ae_warnings)
 target_compile_definitions(score_benchmark PRIVATE
   AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}" AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 add_dependencies(score_benchmark avatars demo_sequences landmark_model)
+
+# CI gate: the demo scored and checked against the committed baseline.
+add_test(NAME demo_baseline_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_baseline_test.sh ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/demo_baseline)
+set_tests_properties(demo_baseline_test PROPERTIES LABELS slow TIMEOUT 1800)
+
+# The batch manifest and `avatar-eval plan` (small temp manifests, no renders).
+ae_add_test(NAME manifest_test SOURCES manifest_test.cpp LIBS ae_pipeline)
+
+# Batch scoring with Makefile.eval on a reduced demo manifest: tables, a
+# killed run re-run to the same bytes, and a no-op third run.
+add_test(NAME batch_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh $<TARGET_FILE:avatar-eval>
+          ${PROJECT_SOURCE_DIR}/Makefile.eval ${AE_ASSET_BUILD_DIR}/demo/manifest.json
+          ${CMAKE_CURRENT_BINARY_DIR}/tmp/batch)
+set_tests_properties(batch_test PROPERTIES LABELS slow TIMEOUT 1500)
