@@ -117,6 +117,9 @@ struct Setup {
   ShapeModel shape_model;
   std::string detector_id, model_hash;
   std::string cache_key_text, cache_entry;
+  // The detector loaded to learn its id; handed to the first worker (loading
+  // a model costs ~0.25 s).
+  std::unique_ptr<LandmarkDetector> first_detector;
 };
 
 Setup Load(const ScoreJobOptions& o, bool need_pred) {
@@ -156,7 +159,8 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
         o.landmark_model.empty() ? DefaultLandmarkModelPath() : o.landmark_model;
     s.detector.model = model;
     s.detector.parts = InstalledPartModels(model, s.scheme);
-    LandmarkDetector probe(s.detector);
+    s.first_detector = std::make_unique<LandmarkDetector>(s.detector);
+    const LandmarkDetector& probe = *s.first_detector;
     if (probe.points() != s.scheme.size())
       throw InputError(model + ": model has " + std::to_string(probe.points()) +
                        " landmarks, scheme " + s.scheme.name + " has " +
@@ -183,8 +187,9 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
 // One frame worker: its own frames, renderer and detector (neither is
 // thread-safe), sharing the read-only Setup.
 struct Worker {
-  Worker(const Setup& s, bool image_detector) : decoder(s.avatar), renderer(s.avatar, s.render) {
-    if (image_detector) detector = std::make_unique<LandmarkDetector>(s.detector);
+  Worker(const Setup& s, bool image_detector, std::unique_ptr<LandmarkDetector> given)
+      : decoder(s.avatar), renderer(s.avatar, s.render), detector(std::move(given)) {
+    if (image_detector && !detector) detector = std::make_unique<LandmarkDetector>(s.detector);
     dynamics = UpperFaceDynamics(s.geometry.upper_face);
   }
   Decoder decoder;
@@ -276,7 +281,7 @@ struct LoopResult {
   double seconds = 0;
 };
 
-LoopResult RunFrames(const Setup& s, const ScoreJobOptions& o, bool score_pred, bool gt_cached,
+LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool gt_cached,
                      Landmarks* gt_lm) {
   const long n = s.end - s.begin;
   const int L = s.scheme.size();
@@ -289,7 +294,8 @@ LoopResult RunFrames(const Setup& s, const ScoreJobOptions& o, bool score_pred, 
   const bool image = o.detector == "image";
 
   std::vector<std::unique_ptr<Worker>> pool;
-  for (int i = 0; i < workers; ++i) pool.push_back(std::make_unique<Worker>(s, image));
+  for (int i = 0; i < workers; ++i)
+    pool.push_back(std::make_unique<Worker>(s, image, std::move(s.first_detector)));
 
   constexpr long kChunk = 4;
   std::atomic<long> next{0}, done{0};
@@ -431,7 +437,7 @@ std::string ScoreJobOptions::Validate() const { return ScoreValidate(*this, true
 std::string PrepareGtCache(const ScoreJobOptions& o, bool* was_cached) {
   if (std::string p = ScoreValidate(o, false); !p.empty()) throw UsageError(p);
   if (!o.use_cache) throw UsageError("--no-cache: nothing to prepare without a cache");
-  const Setup s = Load(o, false);
+  Setup s = Load(o, false);
   std::string entry;
   Landmarks lm = GtLandmarks(s, o, was_cached, &entry);
   if (!*was_cached) {
@@ -443,7 +449,7 @@ std::string PrepareGtCache(const ScoreJobOptions& o, bool* was_cached) {
 
 ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
-  const Setup s = Load(o, true);
+  Setup s = Load(o, true);
   ScoreJobResult result;
   Landmarks gt_lm = GtLandmarks(s, o, &result.gt_from_cache, &result.gt_cache_entry);
   LoopResult loop = RunFrames(s, o, true, result.gt_from_cache, &gt_lm);
