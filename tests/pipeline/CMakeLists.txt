@@ -55,3 +55,8 @@ add_test(NAME batch_test
           ${PROJECT_SOURCE_DIR}/Makefile.eval ${AE_ASSET_BUILD_DIR}/demo/manifest.json
           ${CMAKE_CURRENT_BINARY_DIR}/tmp/batch)
 set_tests_properties(batch_test PROPERTIES LABELS slow TIMEOUT 1500)
+
+# `score`, `table`, `merge`, `compare` through the binary: exit codes, messages.
+ae_add_test(NAME score_cli_test SOURCES score_cli_test.cpp LIBS ae_pipeline)
+target_compile_definitions(score_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(score_cli_test avatar-eval avatars demo_sequences)
