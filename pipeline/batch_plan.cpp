@@ -46,7 +46,7 @@ std::string MakeSafe(const std::string& p, const std::string& what) {
 // '$' doubled for Make. A newline cannot be put in a recipe line.
 std::string ShellWord(const std::string& s, const std::string& what) {
   if (s.find('\n') != std::string::npos || s.find('\r') != std::string::npos)
-    throw InputError(what + " '" + s + "': contains a line break");
+    throw InputError(what + ": contains a line break");
   bool plain = !s.empty();
   for (char c : s)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_-.,+/=@", c) != nullptr))

@@ -413,8 +413,8 @@ TEST(BatchPlan, ShardsSplitEverySequence) {
   }
   for (const char* range : {"0:10", "10:20", "20:25", "10:12"})
     EXPECT_TRUE(Has(mk, std::string(" --frames ") + range + " ")) << range;
-  EXPECT_FALSE(Has(mk, "0:25")) << mk;
-  EXPECT_FALSE(Has(mk, "0:12")) << mk;
+  EXPECT_FALSE(Has(mk, " --frames 0:25 ")) << mk;
+  EXPECT_FALSE(Has(mk, " --frames 0:12 ")) << mk;
   // Each merge takes its model's shards in order.
   EXPECT_TRUE(Has(mk,
                   "$(EVAL)/models/m2/results.json: $(EVAL)/shards/m2/a.0-10/results.json "
@@ -525,20 +525,19 @@ TEST(BatchPlan, QuotesFreeTextLabelsForTheShell) {
   const std::string dir = test::FreshTmpDir("plan_quotes");
   WriteSequence(dir + "/gt/a.npy", 5);
   WriteSequence(dir + "/pred/copy/a.npy", 5);
-  const std::string manifest = OneSequence(dir, R"({"id": "a", "avatar": "amara", "gt": "gt/a.npy",
-      "subject": "O'Brien", "task": "picture description ($5; a&b)"
-})");
+  const std::string manifest = OneSequence(dir, R"json({"id": "a", "avatar": "amara",
+      "gt": "gt/a.npy", "subject": "O'Brien", "task": "picture description ($5; a&b)"})json");
   const std::string out = dir + "/plan.mk";
-RunBatchPlan(Plan(manifest, out));
-const std::string mk = ReadAll(out);
-// One shell word each after Make's expansion ($$ -> $).
-EXPECT_TRUE(Has(mk, " --subject 'O'\\''Brien' --task 'picture description ($$5; a&b)' ")) << mk;
-EXPECT_EQ(ScoreRules(mk), 1);
-// A label with a line break cannot be put in a recipe.
-const std::string bad =
-    OneSequence(dir, R"({"id": "a", "avatar": "amara", "gt": "gt/a.npy", "task": "two\nlines"})");
-ExpectError([&] { RunBatchPlan(Plan(bad, out)); }, Error::Kind::kInput, {"task", "line break"});
-EXPECT_EQ(ReadAll(out), mk);
+  RunBatchPlan(Plan(manifest, out));
+  const std::string mk = ReadAll(out);
+  // One shell word each after Make's expansion ($$ -> $).
+  EXPECT_TRUE(Has(mk, " --subject 'O'\\''Brien' --task 'picture description ($$5; a&b)' ")) << mk;
+  EXPECT_EQ(ScoreRules(mk), 1);
+  // A label with a line break cannot be put in a recipe.
+  const std::string bad =
+      OneSequence(dir, R"({"id": "a", "avatar": "amara", "gt": "gt/a.npy", "task": "two\nlines"})");
+  ExpectError([&] { RunBatchPlan(Plan(bad, out)); }, Error::Kind::kInput, {"task", "line break"});
+  EXPECT_EQ(ReadAll(out), mk);
 }
 
 TEST(BatchPlan, BadManifestIsAnErrorAndWritesNothing) {
