@@ -8,7 +8,7 @@ rm -rf "$out"
 mkdir -p "$out"
 cd "$src"
 make --no-print-directory -f Makefile.eval BUILD="$build" MANIFEST="$build/assets/demo/manifest.json" \
-  EVAL="$out" DETECTOR=image FRAMES=600:650 THREADS=1 -j2 tables >"$out/make.log" 2>&1 ||
+  EVAL="$out" DETECTOR=image FRAMES=600:650 -j2 tables >"$out/make.log" 2>&1 ||
   { tail -20 "$out/make.log"; exit 1; }
 make --no-print-directory -f Makefile.eval BUILD="$build" MANIFEST="$build/assets/demo/manifest.json" \
   EVAL="$out" DETECTOR=image FRAMES=600:650 BASELINE=tests/data/baseline \
