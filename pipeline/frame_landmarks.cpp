@@ -27,24 +27,30 @@ LandmarkRegions MetricRegionsOf(const LandmarkScheme& scheme) {
 }
 
 LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string& model,
-                                  bool refine, const LandmarkScheme& scheme) {
+                                  bool refine, const LandmarkScheme& scheme,
+                                  const RefineOptions& refine_options) {
   LandmarkMethod m;
   m.refine = refine;
+  m.refine_options = refine_options;
   if (detector != "image") return m;
   m.image = true;
   const std::string path = model.empty() ? DefaultLandmarkModelPath() : model;
   m.detector.model = path;
   m.detector.parts = InstalledPartModels(path, scheme);
-  LandmarkDetector probe(m.detector);
+  m.first_detector = std::make_unique<LandmarkDetector>(m.detector);
+  const LandmarkDetector& probe = *m.first_detector;
   if (probe.points() != scheme.size())
     throw InputError(path + ": model has " + std::to_string(probe.points()) +
                      " landmarks, scheme " + scheme.name + " has " + std::to_string(scheme.size()));
+  m.id = probe.id() + (refine ? "+ceres" : "");
+  m.model_hash = probe.model_hash();
   if (refine) m.shape_model = ReadShapeModel(path + ".shape.npy");
   return m;
 }
 
-FrameLandmarker::FrameLandmarker(const LandmarkMethod& method) : method_(method) {
-  if (method.image) detector_ = std::make_unique<LandmarkDetector>(method.detector);
+FrameLandmarker::FrameLandmarker(LandmarkMethod& method)
+    : method_(method), detector_(std::move(method.first_detector)) {
+  if (method.image && !detector_) detector_ = std::make_unique<LandmarkDetector>(method.detector);
 }
 
 bool FrameLandmarker::Run(const Avatar& avatar, const Frame& frame, const Renderer& renderer,

@@ -1,6 +1,6 @@
 // Module-private (pipeline/*.cpp only): landmarks of single rendered frames,
-// by the image detector or the oracle, the way `score` measures them, for the
-// jobs that draw landmarks (video, worst-frames).
+// by the image detector or the oracle: how `score` measures them, shared with
+// the jobs that draw landmarks (video, worst-frames).
 #pragma once
 
 #include <cstdint>
@@ -29,18 +29,28 @@ struct LandmarkMethod {
   DetectorOptions detector;
   ShapeModel shape_model;
   RefineOptions refine_options;
+  // "oracle", or LandmarkDetector::id() (+ "+ceres" with refinement), and the
+  // model hash (empty for the oracle): what results and caches record.
+  std::string id = "oracle";
+  std::string model_hash;
+  // The detector loaded to check the model; the first FrameLandmarker made
+  // from this method takes it over (loading a model costs ~0.25 s).
+  std::unique_ptr<LandmarkDetector> first_detector;
 };
 
 // `detector` is "image" or "oracle"; `model` empty = DefaultLandmarkModelPath().
-// Loads the model once to check its point count against the scheme. Throws
-// ae::Error (kIo missing model, kInput wrong point count).
+// Loads the model once to check its point count against the scheme (kept as
+// `first_detector`). Throws ae::Error (kIo missing model, kInput wrong point
+// count).
 LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string& model,
-                                  bool refine, const LandmarkScheme& scheme);
+                                  bool refine, const LandmarkScheme& scheme,
+                                  const RefineOptions& refine_options = {});
 
 // One thread's landmarker (the image detector is not thread-safe).
 class FrameLandmarker {
  public:
-  explicit FrameLandmarker(const LandmarkMethod& method);
+  // Takes over method.first_detector when it is still there.
+  explicit FrameLandmarker(LandmarkMethod& method);
   // True when the image detector needs the frame's pixels (Renderer::Render);
   // the oracle only needs Renderer::Update.
   bool needs_pixels() const { return detector_ != nullptr; }

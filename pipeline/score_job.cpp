@@ -28,6 +28,7 @@
 #include "metrics/frame_record.h"
 #include "metrics/geometry.h"
 #include "metrics/table.h"
+#include "pipeline/frame_landmarks.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/landmarks_job.h"
 #include "pipeline/progress.h"
@@ -84,23 +85,6 @@ std::string AvatarHash(const std::string& gltf_path, const std::string& scheme_p
   return Hex16(Fnv1a(all));
 }
 
-LandmarkRegions RegionsFromScheme(const LandmarkScheme& scheme) {
-  LandmarkRegions r;
-  r.points = scheme.size();
-  const auto& names = MetricRegionNames();
-  for (int k = 0; k < kMetricRegionCount; ++k) {
-    if (k == kAll) {
-      for (int i = 0; i < scheme.size(); ++i) r.indices[k].push_back(i);
-    } else {
-      r.indices[k] = scheme.Indices(names[k]);
-      if (r.indices[k].empty())
-        throw InputError("scheme " + scheme.name + ": region '" + names[k] + "' has no landmarks");
-    }
-  }
-  r.inner_lip_pairs = scheme.inner_lip_pairs;
-  return r;
-}
-
 // Everything a run needs, loaded once and shared read-only by the workers.
 struct Setup {
   std::string avatar_path;
@@ -113,13 +97,8 @@ struct Setup {
   long total_frames = 0;
   std::string gt_hash, pred_hash;
   RenderOptions render;
-  DetectorOptions detector;  // image detector only
-  ShapeModel shape_model;
-  std::string detector_id, model_hash;
+  LandmarkMethod method;  // detector (or oracle), its id and model hash
   std::string cache_key_text, cache_entry;
-  // The detector loaded to learn its id; handed to the first worker (loading
-  // a model costs ~0.25 s).
-  std::unique_ptr<LandmarkDetector> first_detector;
 };
 
 Setup Load(const ScoreJobOptions& o, bool need_pred) {
@@ -129,7 +108,7 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   const std::string scheme_path = SchemePathForAvatar(s.avatar_path);
   s.scheme = LoadLandmarkScheme(scheme_path);
   CheckAvatarAgainstScheme(s.avatar, s.scheme);
-  s.regions = RegionsFromScheme(s.scheme);
+  s.regions = MetricRegionsOf(s.scheme);
   s.geometry = SelectGeometryRegions(s.avatar);
 
   s.gt = LoadSequenceFor(o.gt, s.avatar);
@@ -154,31 +133,15 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   s.render.aovs = false;  // the detector reads colour only; the oracle uses Visible()
   s.render.threads = 1;   // parallelism is over frames (one renderer per worker)
 
-  if (o.detector == "image") {
-    const std::string model =
-        o.landmark_model.empty() ? DefaultLandmarkModelPath() : o.landmark_model;
-    s.detector.model = model;
-    s.detector.parts = InstalledPartModels(model, s.scheme);
-    s.first_detector = std::make_unique<LandmarkDetector>(s.detector);
-    const LandmarkDetector& probe = *s.first_detector;
-    if (probe.points() != s.scheme.size())
-      throw InputError(model + ": model has " + std::to_string(probe.points()) +
-                       " landmarks, scheme " + s.scheme.name + " has " +
-                       std::to_string(s.scheme.size()));
-    s.detector_id = probe.id() + (o.refine ? "+ceres" : "");
-    s.model_hash = probe.model_hash();
-    if (o.refine) s.shape_model = ReadShapeModel(model + ".shape.npy");
-  } else {
-    s.detector_id = "oracle";
-  }
+  s.method = MakeLandmarkMethod(o.detector, o.landmark_model, o.refine, s.scheme, o.refine_options);
 
   // The cache key: every input the GT landmarks depend on.
   char range[64];
   std::snprintf(range, sizeof(range), "%ld:%ld", s.begin, s.end);
   s.cache_key_text = std::string("avatar-eval gt landmarks v1\n") + "avatar " +
                      AvatarHash(s.avatar_path, scheme_path) + "\n" + "gt " + s.gt_hash +
-                     " frames " + range + "\n" + "detector " + s.detector_id + " " + s.model_hash +
-                     "\n" + "render " + std::to_string(s.render.width) + "x" +
+                     " frames " + range + "\n" + "detector " + s.method.id + " " +
+                     s.method.model_hash + "\n" + "render " + std::to_string(s.render.width) + "x" +
                      std::to_string(s.render.height) + " spp " + std::to_string(s.render.spp) +
                      " shadows " + std::to_string(s.render.shadows) + "\n";
   return s;
@@ -187,47 +150,24 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
 // One frame worker: its own frames, renderer and detector (neither is
 // thread-safe), sharing the read-only Setup.
 struct Worker {
-  Worker(const Setup& s, bool image_detector, std::unique_ptr<LandmarkDetector> given)
-      : decoder(s.avatar), renderer(s.avatar, s.render), detector(std::move(given)) {
-    if (image_detector && !detector) detector = std::make_unique<LandmarkDetector>(s.detector);
-    dynamics = UpperFaceDynamics(s.geometry.upper_face);
-  }
+  explicit Worker(Setup& s)
+      : decoder(s.avatar),
+        renderer(s.avatar, s.render),
+        landmarker(s.method),
+        dynamics(s.geometry.upper_face) {}
   Decoder decoder;
   Renderer renderer;
-  std::unique_ptr<LandmarkDetector> detector;
+  FrameLandmarker landmarker;
   Frame gt_frame, pred_frame;
   Image image;
-  std::vector<float> weights;
   UpperFaceDynamics dynamics;
   ScoreTimings time;  // sums, ms
 };
 
-// Landmarks of the frame `w.renderer` holds (after Render, or Update for the
-// oracle); true when found. Detected points are all reported visible: the
-// image detector has no notion of occlusion.
-bool Detect(const Setup& s, const ScoreJobOptions& o, Worker& w, const Frame& frame, float* xy,
-            uint8_t* vis) {
-  if (!w.detector) {
-    ProjectOracle(s.avatar, frame, w.renderer, xy, vis);
-    return true;
-  }
-  if (!w.detector->Detect(w.image, xy)) {
-    std::fill_n(xy, 2 * s.scheme.size(), std::numeric_limits<float>::quiet_NaN());
-    std::fill_n(vis, s.scheme.size(), 0);
-    return false;
-  }
-  if (o.refine) RefineShape(s.shape_model, o.refine_options, xy, s.scheme.size(), xy);
-  std::fill_n(vis, s.scheme.size(), 1);
-  return true;
-}
-
 // Decodes frame t of `seq` into `frame`.
-void DecodeInto(const Setup& s, Worker& w, const NpyArray& seq, const std::string& context, long t,
-                Frame* frame) {
+void DecodeInto(Worker& w, const NpyArray& seq, const std::string& context, long t, Frame* frame) {
   const size_t d = seq.cols();
-  w.weights.assign(seq.data.begin() + t * d, seq.data.begin() + (t + 1) * d);
-  w.decoder.Decode(w.weights.data(), d, frame, context, t);
-  (void)s;
+  w.decoder.Decode(seq.data.data() + static_cast<size_t>(t) * d, d, frame, context, t);
 }
 
 std::string CacheEntryDir(const ScoreJobOptions& o, const Setup& s) {
@@ -256,8 +196,8 @@ void WriteCachedGt(const Setup& s, const std::string& entry, const Landmarks& lm
   LandmarksInfo info;
   info.scheme = s.scheme.name;
   info.scheme_version = s.scheme.version;
-  info.detector = s.detector_id;
-  info.model_hash = s.model_hash;
+  info.detector = s.method.id;
+  info.model_hash = s.method.model_hash;
   info.source = s.avatar_path + " gt " + s.gt_hash;
   WriteLandmarks(tmp + "/gt", lm, info);
   {
@@ -291,11 +231,10 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
   LoopResult out;
   out.workers = workers;
   out.records.assign(score_pred ? n : 0, FrameRecord{});
-  const bool image = o.detector == "image";
+  const bool image = s.method.image;
 
   std::vector<std::unique_ptr<Worker>> pool;
-  for (int i = 0; i < workers; ++i)
-    pool.push_back(std::make_unique<Worker>(s, image, std::move(s.first_detector)));
+  for (int i = 0; i < workers; ++i) pool.push_back(std::make_unique<Worker>(s));
 
   constexpr long kChunk = 4;
   std::atomic<long> next{0}, done{0};
@@ -314,7 +253,7 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
         const long t = s.begin + i;
         try {
           auto t0 = Clock::now();
-          DecodeInto(s, w, s.gt, o.gt, t, &w.gt_frame);
+          DecodeInto(w, s.gt, o.gt, t, &w.gt_frame);
           w.time.decode_ms += MsSince(t0);
           float* gxy = gt_lm->frame_xy(static_cast<int>(i));
           uint8_t* gvis = gt_lm->frame_visibility(static_cast<int>(i));
@@ -326,12 +265,13 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
               w.renderer.Update(w.gt_frame);
             w.time.render_ms += MsSince(t0);
             t0 = Clock::now();
-            gt_lm->found[i] = Detect(s, o, w, w.gt_frame, gxy, gvis) ? 1 : 0;
+            gt_lm->found[i] =
+                w.landmarker.Run(s.avatar, w.gt_frame, w.renderer, w.image, L, gxy, gvis) ? 1 : 0;
             w.time.detect_ms += MsSince(t0);
           }
           if (score_pred) {
             t0 = Clock::now();
-            DecodeInto(s, w, s.pred, o.pred, t, &w.pred_frame);
+            DecodeInto(w, s.pred, o.pred, t, &w.pred_frame);
             w.time.decode_ms += MsSince(t0);
             t0 = Clock::now();
             if (image)
@@ -340,7 +280,8 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
               w.renderer.Update(w.pred_frame);
             w.time.render_ms += MsSince(t0);
             t0 = Clock::now();
-            const bool found = Detect(s, o, w, w.pred_frame, pxy.data(), pvis.data());
+            const bool found = w.landmarker.Run(s.avatar, w.pred_frame, w.renderer, w.image, L,
+                                                pxy.data(), pvis.data());
             w.time.detect_ms += MsSince(t0);
             t0 = Clock::now();
             FrameRecord& r = out.records[i];
@@ -475,8 +416,8 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   Results& r = result.results;
   r.model = o.model_name.empty() ? Stem(o.pred) : o.model_name;
   r.settings.detector = o.detector;
-  r.settings.detector_id = s.detector_id;
-  r.settings.model_hash = s.model_hash;
+  r.settings.detector_id = s.method.id;
+  r.settings.model_hash = s.method.model_hash;
   r.settings.scheme = s.scheme.name;
   r.settings.width = s.render.width;
   r.settings.height = s.render.height;

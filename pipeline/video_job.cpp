@@ -360,7 +360,9 @@ struct Worker {
   Frame frame;
   Image image;
   std::vector<float> weights;
-  Worker(const Setup& s) : decoder(s.avatar), renderer(s.avatar, s.render), landmarker(s.method) {}
+  // Non-const: the first worker takes over the method's loaded detector.
+  explicit Worker(Setup& s)
+      : decoder(s.avatar), renderer(s.avatar, s.render), landmarker(s.method) {}
 
   void Decode(const Setup& s, int seq, long t) {
     const NpyArray& a = s.seqs[seq];
@@ -691,7 +693,7 @@ VideoJobResult RunVideoJob(const VideoJobOptions& o) {
       throw IoError(o.audio + ": audio file not found (--audio)");
   }
 
-  const Setup s = Load(o);
+  Setup s = Load(o);
   const Layout l = MakeLayout(s, o.scale);
   const int workers = WorkerCount(o, std::max(s.n, s.frames_out));
   std::vector<std::unique_ptr<Worker>> pool;
