@@ -4,6 +4,7 @@ add_library(ae_decoder
   texture_basis.cpp
   decoder.cpp
   npy.cpp
+  atomic_file.cpp
 )
 target_link_libraries(ae_decoder
   PUBLIC ae_root glm::glm

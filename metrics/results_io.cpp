@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "decoder/atomic_file.h"
 #include "decoder/error.h"
 #include "decoder/npy.h"
 
@@ -319,19 +320,7 @@ void WriteResults(const Results& results, const std::string& tool_version,
       throw InternalError("WriteResults: sequence id '" + s.id + "' twice (merge shards first)");
     WriteSequenceArrays(s, path_of);
   }
-  const std::string text = ResultsJson(results, tool_version);
-  const std::string path = path_of("results.json");
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(tmp + ": cannot open for writing: " + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) throw IoError(tmp + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw IoError(path + ": cannot rename into place: " + ec.message());
+  WriteFileAtomic(path_of("results.json"), ResultsJson(results, tool_version));
 }
 
 Results ReadResults(const std::string& results_json) {

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <vector>
 
+#include "decoder/atomic_file.h"
 #include "decoder/error.h"
 #include "decoder/npy.h"
 #include "pipeline/frame_range.h"
@@ -163,17 +164,9 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     mk += "\t$(CLI) merge --name " + m.models[k].name + " --out " + dir + deps + "\n\n";
   }
 
-  const std::string tmp = o.out + ".tmp." + std::to_string(::getpid());
   std::error_code ec;
   if (fs::path(o.out).has_parent_path()) fs::create_directories(fs::path(o.out).parent_path(), ec);
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError(tmp + ": cannot open for writing: " + std::strerror(errno));
-    f << mk;
-    if (!f) throw IoError(tmp + ": write failed");
-  }
-  fs::rename(tmp, o.out, ec);
-  if (ec) throw IoError(o.out + ": cannot rename into place: " + ec.message());
+  WriteFileAtomic(o.out, mk);
   return result;
 }
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <system_error>
 
+#include "decoder/atomic_file.h"
 #include "decoder/error.h"
 
 namespace ae {
@@ -86,27 +87,7 @@ std::string JUnitXml(const JUnitSuite& suite) {
 }
 
 void WriteJUnit(const std::string& path, const JUnitSuite& suite) {
-  const fs::path p(path);
-  const fs::path temp =
-      p.parent_path() / ("." + p.filename().string() + ".tmp." + std::to_string(getpid()));
-  const std::string xml = JUnitXml(suite);
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out.write(xml.data(), static_cast<std::streamsize>(xml.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(temp, ignored);
-      throw IoError(path + ": cannot write the JUnit report");
-    }
-  }
-  std::error_code ec;
-  fs::rename(temp, p, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    throw IoError(path + ": cannot rename the temporary file into place: " + ec.message());
-  }
+  WriteFileAtomic(path, JUnitXml(suite));
 }
 
 }  // namespace ae

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "decoder/atomic_file.h"
 #include "decoder/error.h"
 
 namespace ae {
@@ -117,18 +118,7 @@ std::string RunTableJob(const TableJobOptions& o) {
       if (o.table.format != "csv") text += "\n";
     }
   }
-  if (!o.out.empty()) {
-    const std::string tmp = o.out + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw IoError(tmp + ": cannot open for writing: " + std::strerror(errno));
-      out << text;
-      if (!out) throw IoError(tmp + ": write failed");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, o.out, ec);
-    if (ec) throw IoError(o.out + ": cannot rename into place: " + ec.message());
-  }
+  if (!o.out.empty()) WriteFileAtomic(o.out, text);
   return text;
 }
 
