@@ -1,8 +1,6 @@
 // Runs the avatar-eval binary as a user would: exit codes, one-line errors,
 // and outputs that appear only on success.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -13,34 +11,15 @@
 
 #include "decoder/npy.h"
 #include "render/image_io.h"
+#include "tests/pipeline/cli_run.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string err;  // stderr
-  std::string out;  // stdout
-};
+using ae::test::CliRun;
 
-CliRun Cli(const std::string& args) {
-  const fs::path tmp = fs::path(AE_TEST_TMP_DIR);
-  fs::create_directories(tmp);
-  // One file per process: ctest runs the test cases of this binary in parallel.
-  const std::string err_path = (tmp / ("cli_stderr_" + std::to_string(getpid()) + ".txt")).string();
-  const std::string cmd = std::string(AE_CLI) + " " + args + " 2>" + err_path;
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_path);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
-}
+CliRun Cli(const std::string& args) { return ae::test::RunCli(args); }
 
 std::string Tmp(const std::string& name) {
   const fs::path p = fs::path(AE_TEST_TMP_DIR) / name;
