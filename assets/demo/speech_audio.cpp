@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <numeric>
@@ -52,7 +53,22 @@ std::string ErrnoText() { return std::strerror(errno); }
 
 }  // namespace
 
+// espeak-ng's only source of randomness is the C library's rand() (breath
+// and frication noise, used by the female variants such as "+f2"), and
+// Debian's libespeak-ng opens a PulseAudio client in espeak_Initialize even in
+// synchronous mode. libpulse then calls rand() while creating its runtime
+// folder, a different number of times depending on whether
+// $HOME/.config/pulse and /tmp/pulse-* exist yet, which shifted the noise of
+// every later utterance: the first run on a fresh machine (or with a new
+// HOME) wrote other audio than later runs. Two measures, each sufficient for
+// the audio: no sound server is ever contacted (PULSE_SERVER names a socket
+// that does not exist, so libpulse neither creates folders nor calls rand()),
+// and rand() is re-seeded before every utterance.
+constexpr unsigned kUtteranceRandSeed = 0x5eed;
+constexpr const char* kNoSoundServer = "unix:/nonexistent/avatar-eval-no-sound-server";
+
 EspeakSynthesizer::EspeakSynthesizer() {
+  ::setenv("PULSE_SERVER", kNoSoundServer, 1);
   sample_rate_ = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr,
                                    espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
   if (sample_rate_ <= 0)
@@ -73,6 +89,7 @@ Utterance EspeakSynthesizer::Speak(const std::string& text, const std::string& v
   u.sample_rate = sample_rate_;
   u.end_ms = -1;
   g_collecting = &u;
+  std::srand(kUtteranceRandSeed);
   const espeak_ERROR err = espeak_Synth(text.c_str(), text.size() + 1, 0, POS_CHARACTER, 0,
                                         espeakCHARS_UTF8, nullptr, nullptr);
   espeak_Synchronize();

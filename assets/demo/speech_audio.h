@@ -25,11 +25,14 @@ struct Utterance {
 // libespeak-ng in synchronous mode (no audio device) with phoneme events,
 // the default data path and a fixed voice and rate. espeak-ng keeps global
 // state: at most one instance may exist at a time, used from one thread.
-// It also carries synthesis state from one call to the next (measured: the
-// same text spoken twice differs by a few samples in length), and it cannot
-// be re-initialised in-process, so the output is deterministic for a fixed
-// sequence of calls in a fresh process and a given espeak-ng build, not per
-// call.
+// The constructor sets PULSE_SERVER to a socket that does not exist, so
+// libespeak-ng's audio client never reaches a sound server and leaves no
+// files behind, and every Speak() re-seeds rand(), espeak-ng's noise source
+// (speech_audio.cpp says why). espeak-ng still carries synthesis state from
+// one call to the next (measured: the same text spoken twice differs in its
+// samples), and it cannot be re-initialised in-process, so the output is
+// deterministic for a fixed sequence of calls in a fresh process and a given
+// espeak-ng build, whatever the environment, not per call.
 class EspeakSynthesizer {
  public:
   EspeakSynthesizer();

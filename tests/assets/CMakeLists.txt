@@ -18,6 +18,7 @@ add_dependencies(haar_face_test avatars)
 ae_add_test(NAME demo_degradations_test SOURCES demo_degradations_test.cpp LIBS ae_demo_data)
 
 ae_add_test(NAME demo_speech_test SOURCES demo_speech_test.cpp LIBS ae_demo_data)
+ae_add_test(NAME demo_speech_rand_test SOURCES demo_speech_rand_test.cpp LIBS ae_demo_data)
 
 ae_add_test(NAME demo_data_test SOURCES demo_data_test.cpp
   LIBS ae_assets ae_decoder nlohmann_json::nlohmann_json)
