@@ -212,11 +212,11 @@ struct NpyFile {
   size_t data_start = 0;
 };
 
-NpyFile OpenNpy(const std::string& path) {
+// Parses the header of the .npy bytes `bytes`; `path` names them in errors
+// (a file, or an .npz member as "a.npz:weights.npy").
+NpyFile ParseNpy(const std::string& path, std::string bytes_in) {
   NpyFile f;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  f.bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  f.bytes = std::move(bytes_in);
   const std::string& bytes = f.bytes;
   const auto* u = reinterpret_cast<const unsigned char*>(bytes.data());
   if (bytes.size() < 10 || std::memcmp(bytes.data(), "\x93NUMPY", 6) != 0)
@@ -242,6 +242,13 @@ NpyFile OpenNpy(const std::string& path) {
   HeaderParser(path, header).Parse(&f.descr, &f.fortran, &f.shape);
   f.data_start = header_start + header_len;
   return f;
+}
+
+NpyFile OpenNpy(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return ParseNpy(path, std::move(bytes));
 }
 
 // Reads a C-order array of one 1/8-byte dtype into `out` (host order).
@@ -291,10 +298,7 @@ void WriteTyped(const std::string& path, const std::vector<size_t>& shape, const
   WriteAtomic(path, MakeHeader(descr, shape), le.data(), le.size());
 }
 
-}  // namespace
-
-NpyArray ReadNpy(const std::string& path) {
-  NpyFile f = OpenNpy(path);
+NpyArray ReadNpyFloats(const std::string& path, NpyFile f) {
   const std::string& bytes = f.bytes;
   const auto* u = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::string& descr = f.descr;
@@ -363,6 +367,92 @@ NpyArray ReadNpy(const std::string& path) {
     for (size_t k = 0; k < rank; ++k) {
       if (++idx[k] < out.shape[k]) break;
       idx[k] = 0;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+NpyArray ReadNpy(const std::string& path) { return ReadNpyFloats(path, OpenNpy(path)); }
+
+NpyArray ReadNpyBytes(const std::string& context, std::string bytes) {
+  return ReadNpyFloats(context, ParseNpy(context, std::move(bytes)));
+}
+
+NpyHeader ReadNpyHeaderBytes(const std::string& context, std::string bytes) {
+  const NpyFile f = ParseNpy(context, std::move(bytes));
+  return NpyHeader{f.descr, f.fortran, f.shape};
+}
+
+std::vector<std::string> ReadNpyStringsBytes(const std::string& context, std::string bytes) {
+  const NpyFile f = ParseNpy(context, std::move(bytes));
+  const std::string& d = f.descr;
+  // '<U8' = 8 UTF-32 code units per element; '|S8' = 8 bytes. Shorter
+  // strings are padded with NULs (NumPy's fixed-width string dtypes).
+  const bool unicode = d.size() >= 3 && (d[0] == '<' || d[0] == '>' || d[0] == '=') && d[1] == 'U';
+  const bool bytes_dtype =
+      d.size() >= 3 && (d[0] == '|' || d[0] == '<' || d[0] == '>' || d[0] == '=') && d[1] == 'S';
+  size_t width = 0;
+  if (unicode || bytes_dtype) {
+    for (size_t i = 2; i < d.size(); ++i) {
+      if (!std::isdigit(static_cast<unsigned char>(d[i]))) {
+        width = 0;
+        break;
+      }
+      width = width * 10 + static_cast<size_t>(d[i] - '0');
+      if (width > (1u << 20)) break;
+    }
+  }
+  if (width == 0)
+    throw InputError(context + ": header field 'descr' = '" + d +
+                     "': expected a string array ('<U..' as np.array(names) writes, or '|S..')");
+  if (f.shape.size() != 1)
+    throw InputError(context + ": shape " + ShapeString(f.shape) +
+                     ": expected a 1-d array of names");
+  const size_t n = f.shape[0];
+  const size_t unit = unicode ? 4 : 1;
+  const size_t have = f.bytes.size() - f.data_start;
+  if (have < n * width * unit)
+    throw InputError(context + ": data: " + std::to_string(have) + " bytes, expected " +
+                     std::to_string(n * width * unit) + " for shape " + ShapeString(f.shape) +
+                     " '" + d + "' (truncated)");
+  const bool big = d[0] == '>' || (d[0] == '=' && !HostIsLittleEndian());
+  std::vector<std::string> out(n);
+  const auto* u = reinterpret_cast<const unsigned char*>(f.bytes.data()) + f.data_start;
+  for (size_t i = 0; i < n; ++i) {
+    std::string& s = out[i];
+    for (size_t k = 0; k < width; ++k) {
+      if (!unicode) {
+        const unsigned char c = u[i * width + k];
+        if (c == 0) break;
+        s += static_cast<char>(c);
+        continue;
+      }
+      const unsigned char* p = u + (i * width + k) * 4;
+      const uint32_t cp =
+          big ? (uint32_t{p[0]} << 24 | uint32_t{p[1]} << 16 | uint32_t{p[2]} << 8 | p[3])
+              : ReadLe(p, 4);
+      if (cp == 0) break;
+      // UTF-8 encoding of the code point (RFC 3629).
+      if (cp < 0x80) {
+        s += static_cast<char>(cp);
+      } else if (cp < 0x800) {
+        s += static_cast<char>(0xC0 | (cp >> 6));
+        s += static_cast<char>(0x80 | (cp & 0x3F));
+      } else if (cp < 0x10000) {
+        s += static_cast<char>(0xE0 | (cp >> 12));
+        s += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+        s += static_cast<char>(0x80 | (cp & 0x3F));
+      } else if (cp < 0x110000) {
+        s += static_cast<char>(0xF0 | (cp >> 18));
+        s += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+        s += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+        s += static_cast<char>(0x80 | (cp & 0x3F));
+      } else {
+        throw InputError(context + ": data[" + std::to_string(i) + "]: code point " +
+                         std::to_string(cp) + " is not Unicode");
+      }
     }
   }
   return out;

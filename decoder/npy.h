@@ -22,6 +22,25 @@ struct NpyArray {
 // header) throws ae::Error naming the file and the header field.
 NpyArray ReadNpy(const std::string& path);
 
+// The same on the bytes of an .npy held in memory (an .npz member);
+// `context` names them in errors, e.g. "a.npz:weights.npy".
+NpyArray ReadNpyBytes(const std::string& context, std::string bytes);
+
+// The header fields of an .npy in memory: dtype descr ('<f4', '<U12', ...),
+// order and shape. Throws ae::Error(kInput) for a bad header.
+struct NpyHeader {
+  std::string descr;
+  bool fortran = false;
+  std::vector<size_t> shape;
+};
+NpyHeader ReadNpyHeaderBytes(const std::string& context, std::string bytes);
+
+// A 1-d array of fixed-width strings, as NumPy writes them: '<U{n}' (UTF-32,
+// what np.array(list_of_str) makes; returned as UTF-8) or '|S{n}' (bytes).
+// Trailing NUL padding is dropped. Another dtype or rank throws
+// ae::Error(kInput) naming `context` and the field.
+std::vector<std::string> ReadNpyStringsBytes(const std::string& context, std::string bytes);
+
 // Reads a (T, D) coefficient sequence: ReadNpy plus a rank check. A rank-1
 // array is an error (the message suggests reshaping to (1, D)).
 NpyArray ReadCoefficientSequence(const std::string& path);

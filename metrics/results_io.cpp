@@ -62,6 +62,18 @@ json SettingsJson(const ScoreSettings& s) {
   return o;
 }
 
+json InputJson(const SequenceInput& in) {
+  json o;
+  o["format"] = in.format;
+  o["fps"] = in.fps;
+  o["fps_from"] = in.fps_from_file ? "file" : "option";
+  o["resampling"] = in.resampled ? "linear" : "none";
+  o["mapping"] = in.named ? "names" : "positional";
+  o["missing"] = in.missing;
+  o["ignored"] = in.ignored;
+  return o;
+}
+
 // Typed field access with errors naming the file and the JSON path.
 class Reader {
  public:
@@ -100,6 +112,50 @@ class Reader {
  private:
   std::string file_;
 };
+
+std::vector<std::string> StringList(const Reader& r, const json& o, const std::string& key,
+                                    const std::string& where) {
+  const json& v = r.Field(o, key, where);
+  std::vector<std::string> out;
+  if (!v.is_array())
+    throw InputError(r.file() + ": " + where + key + " = " + v.dump() + ": expected an array");
+  for (const json& e : v) {
+    if (!e.is_string())
+      throw InputError(r.file() + ": " + where + key + " = " + v.dump() +
+                       ": expected an array of strings");
+    out.push_back(e.get<std::string>());
+  }
+  return out;
+}
+
+// Results written before inputs were recorded read as .npy at the scoring rate.
+SequenceInput ParseInput(const Reader& r, const json& seq, const std::string& key,
+                         const std::string& where, double settings_fps) {
+  SequenceInput in;
+  in.fps = settings_fps;
+  if (!seq.contains(key)) return in;
+  const json& o = seq.at(key);
+  const std::string w = where + key + ".";
+  in.format = r.String(o, "format", w);
+  in.fps = r.Number(o, "fps", w);
+  const std::string from = r.String(o, "fps_from", w);
+  const std::string resampling = r.String(o, "resampling", w);
+  const std::string mapping = r.String(o, "mapping", w);
+  if (from != "file" && from != "option")
+    throw InputError(r.file() + ": " + w + "fps_from = '" + from + "': expected file or option");
+  if (resampling != "linear" && resampling != "none")
+    throw InputError(r.file() + ": " + w + "resampling = '" + resampling +
+                     "': expected linear or none");
+  if (mapping != "names" && mapping != "positional")
+    throw InputError(r.file() + ": " + w + "mapping = '" + mapping +
+                     "': expected names or positional");
+  in.fps_from_file = from == "file";
+  in.resampled = resampling == "linear";
+  in.named = mapping == "names";
+  in.missing = StringList(r, o, "missing", w);
+  in.ignored = StringList(r, o, "ignored", w);
+  return in;
+}
 
 ScoreSettings ParseSettings(const Reader& r, const json& o) {
   const std::string w = "settings.";
@@ -304,6 +360,8 @@ std::string ResultsJson(const Results& results, const std::string& tool_version)
     o["gt_hash"] = src.gt_hash;
     o["pred_hash"] = src.pred_hash;
     o["total_frames"] = src.total_frames;
+    o["gt_input"] = InputJson(src.gt_input);
+    o["pred_input"] = InputJson(src.pred_input);
     o["frames"] = json::array({s.begin, s.end});
     o["metrics"] = MetricsJson(Summarize({&s}, results.settings.summary));
     seqs.push_back(o);
@@ -360,6 +418,8 @@ Results ReadResults(const std::string& results_json) {
     src.gt_hash = r.String(o, "gt_hash", w);
     src.pred_hash = r.String(o, "pred_hash", w);
     src.total_frames = r.Integer(o, "total_frames", w);
+    src.gt_input = ParseInput(r, o, "gt_input", w, out.settings.fps);
+    src.pred_input = ParseInput(r, o, "pred_input", w, out.settings.fps);
     const json& fr = r.Field(o, "frames", w);
     if (!fr.is_array() || fr.size() != 2 || !fr[0].is_number_integer() ||
         !fr[1].is_number_integer() || fr[0].get<long>() < 0 ||

@@ -36,9 +36,21 @@ struct ScoreSettings {
   std::string scheme;       // landmark scheme name
   int width = 960, height = 640, spp = 1;
   bool shadows = false;
-  double fps = 100;
+  double fps = 100;  // the scoring rate: both sequences' frames are at it
   double closure_threshold_px = 2.0;
   SummaryOptions summary;
+};
+
+// How one input coefficient file was read (pipeline/sequence.h): recorded
+// per sequence as "gt_input" / "pred_input".
+struct SequenceInput {
+  std::string format = "npy";        // npy, npz, csv, json
+  double fps = 100;                  // the file's frame rate, Hz
+  bool fps_from_file = false;        // stated by the file (else the --fps options)
+  bool resampled = false;            // linearly resampled to settings.fps
+  bool named = false;                // columns mapped by name (else avatar order)
+  std::vector<std::string> missing;  // avatar coefficients the file lacks (0)
+  std::vector<std::string> ignored;  // file columns the avatar lacks (--ignore-unknown)
 };
 
 // Where one scored sequence came from.
@@ -48,7 +60,8 @@ struct SequenceSource {
   std::string pred;     // prediction coefficient file
   std::string gt_hash;  // FNV-1a 64 of the files' bytes, 16 hex digits
   std::string pred_hash;
-  long total_frames = 0;  // frames in the GT file (the range scored is in the score)
+  long total_frames = 0;  // GT frames at the scoring rate (the range scored is in the score)
+  SequenceInput gt_input, pred_input;
 };
 
 struct Results {

@@ -22,6 +22,7 @@
 #include "pipeline/merge_job.h"
 #include "pipeline/render_job.h"
 #include "pipeline/score_job.h"
+#include "pipeline/sequence.h"
 #include "pipeline/table_job.h"
 #include "pipeline/train_landmarks_job.h"
 #include "pipeline/version.h"
@@ -36,6 +37,19 @@ std::string BuiltinList() {
   std::string s;
   for (const std::string& n : ae::BuiltinAvatarNames()) s += (s.empty() ? "" : ", ") + n;
   return s;
+}
+
+// --coeffs-format, --fps, --timecode-fps and --ignore-unknown of a command
+// that reads one coefficient file.
+void AddSequenceOptions(CLI::App* app, ae::SequenceOptions* o) {
+  app->add_option("--coeffs-format", o->format,
+                  "npy, npz, csv or json (default: by the file's extension)");
+  app->add_option("--fps", o->fps, "Frame rate of a file that states none, Hz")
+      ->capture_default_str();
+  app->add_option("--timecode-fps", o->timecode_fps,
+                  "CSV timecode rate, Hz (default: inferred from the frame field)");
+  app->add_flag("--ignore-unknown", o->ignore_unknown,
+                "Ignore named columns the avatar lacks (else an error listing them)");
 }
 
 void AddAvatarOption(CLI::App* app, std::string* avatar) {
@@ -56,7 +70,10 @@ int main(int argc, char** argv) {
   CLI::App* render_cmd =
       app.add_subcommand("render", "Render a coefficient sequence (or named coefficients)");
   AddAvatarOption(render_cmd, &render.avatar);
-  render_cmd->add_option("--coeffs", render.coeffs, "(T, D) coefficient sequence, .npy");
+  render_cmd->add_option("--coeffs", render.coeffs,
+                         "Coefficient file: .npy (T, D), .npz, .csv (Live Link Face) or .json "
+                         "(audio-to-face export); without it and --set: the neutral face");
+  AddSequenceOptions(render_cmd, &render.sequence);
   render_cmd->add_option("--frames", render.frames, "Half-open frame range A:B (default: all)");
   render_cmd->add_option("--set", render.sets,
                          "NAME=VALUE coefficient setting (repeatable); without --coeffs renders "
@@ -74,9 +91,14 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--out", render.out_dir, "Output folder")->required();
 
   // info
-  std::string info_avatar;
-  CLI::App* info_cmd = app.add_subcommand("info", "Describe an avatar");
+  std::string info_avatar, info_coeffs;
+  ae::SequenceOptions info_sequence;
+  CLI::App* info_cmd = app.add_subcommand(
+      "info", "Describe an avatar, or how a coefficient file maps onto it (--coeffs)");
   AddAvatarOption(info_cmd, &info_avatar);
+  info_cmd->add_option("--coeffs", info_coeffs,
+                       "Coefficient file: print its format, rate and name mapping instead");
+  AddSequenceOptions(info_cmd, &info_sequence);
 
   // contact-sheet
   ae::ContactSheetOptions sheet;
@@ -176,13 +198,28 @@ int main(int argc, char** argv) {
   CLI::App* score_cmd = app.add_subcommand(
       "score", "Score predicted coefficients against the GT: render, landmarks, metrics");
   AddAvatarOption(score_cmd, &score.avatar);
-  score_cmd->add_option("--gt", score.gt, "(T, D) GT coefficients, .npy")->required();
-  score_cmd->add_option("--pred", score.pred, "(T, D) predicted coefficients, .npy")->required();
+  score_cmd->add_option("--gt", score.gt, "GT coefficients: .npy, .npz, .csv or .json")->required();
+  score_cmd->add_option("--pred", score.pred, "Predicted coefficients: .npy, .npz, .csv or .json")
+      ->required();
+  score_cmd->add_option("--gt-format", score.gt_format,
+                        "npy, npz, csv or json (default: by extension)");
+  score_cmd->add_option("--pred-format", score.pred_format,
+                        "npy, npz, csv or json (default: by extension)");
   score_cmd->add_option("--frames", score.frames, "Half-open frame range A:B (default: all)");
   score_cmd->add_flag("--trim", score.trim,
                       "Score the common length when GT and prediction differ");
-  score_cmd->add_option("--fps", score.fps, "Frame rate of both sequences, Hz")
+  score_cmd->add_option("--fps", score.fps, "Frame rate of a file that states none, Hz")
       ->capture_default_str();
+  score_cmd->add_option("--gt-fps", score.gt_fps,
+                        "GT rate when the file states none (default: --fps)");
+  score_cmd->add_option("--pred-fps", score.pred_fps,
+                        "Prediction rate when the file states none (default: --fps)");
+  score_cmd->add_option("--score-fps", score.score_fps,
+                        "Scoring rate: both are linearly resampled to it (default: the GT's)");
+  score_cmd->add_option("--timecode-fps", score.timecode_fps,
+                        "CSV timecode rate, Hz (default: inferred from the frame field)");
+  score_cmd->add_flag("--ignore-unknown", score.ignore_unknown,
+                      "Ignore named columns the avatar lacks (else an error listing them)");
   score_cmd->add_option("--spp", score.render.spp, "Samples per pixel: 1, 4 or 16")
       ->capture_default_str();
   score_cmd->add_option("--threads", score.render.threads, "Frame workers (0 = all cores)")
@@ -377,6 +414,7 @@ int main(int argc, char** argv) {
   try {
     if (*render_cmd) {
       const ae::RenderJobResult r = ae::RunRenderJob(render);
+      if (!r.warning.empty()) std::fprintf(stderr, "avatar-eval: warning: %s\n", r.warning.c_str());
       std::fprintf(stderr, "rendered %ld frames to %s in %.2f s (%.1f frames/s)\n", r.frames,
                    render.out_dir.c_str(), r.seconds, r.frames / r.seconds);
     } else if (*sheet_cmd) {
@@ -410,6 +448,8 @@ int main(int argc, char** argv) {
       } else {
         if (score.pred.empty()) throw ae::UsageError("--pred: required (or --gt-only)");
         const ae::ScoreJobResult r = ae::RunScoreJob(score);
+        for (const std::string& w : r.warnings)
+          std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());
         std::cout << ae::ScoreSummaryText(r);
         if (!score.out.empty()) std::fprintf(stderr, "wrote %s/results.json\n", score.out.c_str());
       }
@@ -449,7 +489,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "wrote %s (%dx%d, %zu frames)\n", r.out.c_str(), r.width, r.height,
                    r.frames.size());
     } else if (*info_cmd) {
-      std::cout << ae::DescribeAvatar(ae::LoadAvatar(ae::ResolveAvatar(info_avatar)));
+      const ae::Avatar avatar = ae::LoadAvatar(ae::ResolveAvatar(info_avatar));
+      if (info_coeffs.empty())
+        std::cout << ae::DescribeAvatar(avatar);
+      else
+        std::cout << ae::DescribeSequenceMapping(info_coeffs, avatar, info_sequence);
     }
   } catch (const ae::Error& e) {
     std::fprintf(stderr, "avatar-eval: error: %s\n", e.what());

@@ -17,7 +17,6 @@ namespace ae {
 std::string RenderJobOptions::Validate() const {
   if (format != "png" && format != "exr") return "--format = '" + format + "': must be png or exr";
   if (out_dir.empty()) return "--out: required";
-  if (coeffs.empty() && sets.empty()) return "--coeffs or --set: one of them is required";
   if (coeffs.empty() && !frames.empty()) return "--frames: needs --coeffs";
   return render.Validate();
 }
@@ -27,7 +26,8 @@ RenderJobResult RunRenderJob(const RenderJobOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
 
   const Avatar avatar = LoadAvatar(ResolveAvatar(options.avatar));
-  const CoefficientFrames frames(avatar, options.coeffs, options.frames, options.sets);
+  const CoefficientFrames frames(avatar, options.coeffs, options.frames, options.sets,
+                                 options.sequence);
 
   StagedOutput out(options.out_dir);
   Decoder decoder(avatar);
@@ -56,6 +56,7 @@ RenderJobResult RunRenderJob(const RenderJobOptions& options) {
   progress.Finish();
   out.Commit();
   result.frames = frames.size();
+  result.warning = frames.warning();
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -5,14 +5,19 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/sequence.h"
 #include "render/renderer.h"
 
 namespace ae {
 
 struct RenderJobOptions {
   std::string avatar;  // built-in name or path to a .gltf/.glb; empty = default avatar
-  std::string coeffs;  // (T, D) .npy; empty renders one frame from `sets` alone
-  std::string frames;  // "A:B" half-open; empty = every frame
+  // Coefficient file (.npy, .npz, .csv, .json; pipeline/sequence.h), rendered
+  // frame by frame at its own rate; empty renders one frame from `sets`, or
+  // the neutral face (all coefficients 0) without them.
+  std::string coeffs;
+  SequenceOptions sequence;  // format, rates, --ignore-unknown for `coeffs`
+  std::string frames;        // "A:B" half-open; empty = every frame
   // "NAME=VALUE" settings. Without `coeffs` they make the single frame (other
   // coefficients 0); with it they override those columns in every frame.
   std::vector<std::string> sets;
@@ -28,6 +33,7 @@ struct RenderJobResult {
   long frames = 0;
   double seconds = 0;
   std::vector<std::string> files;  // final paths, in frame order
+  std::string warning;             // AvatarSequence::Warning() of `coeffs`, or ""
 };
 
 // Loads, checks every input, then renders. Output files are

@@ -85,6 +85,23 @@ std::string AvatarHash(const std::string& gltf_path, const std::string& scheme_p
   return Hex16(Fnv1a(all));
 }
 
+std::string FpsText(double fps) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.9g", fps);
+  return buf;
+}
+
+SequenceInput InputOf(const AvatarSequence& a) {
+  SequenceInput in;
+  in.format = a.format;
+  in.fps = a.fps;
+  in.fps_from_file = a.fps_from_file;
+  in.named = a.named;
+  in.missing = a.mapping.missing;
+  in.ignored = a.mapping.unknown;
+  return in;
+}
+
 // Everything a run needs, loaded once and shared read-only by the workers.
 struct Setup {
   std::string avatar_path;
@@ -92,7 +109,10 @@ struct Setup {
   LandmarkScheme scheme;
   LandmarkRegions regions;
   GeometryRegions geometry;
-  NpyArray gt, pred;
+  NpyArray gt, pred;  // at score_fps
+  double score_fps = 100;
+  SequenceInput gt_input, pred_input;
+  std::vector<std::string> warnings;
   long begin = 0, end = 0;
   long total_frames = 0;
   std::string gt_hash, pred_hash;
@@ -111,14 +131,33 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   s.regions = MetricRegionsOf(s.scheme);
   s.geometry = SelectGeometryRegions(s.avatar);
 
-  s.gt = LoadSequenceFor(o.gt, s.avatar);
+  SequenceOptions so;
+  so.timecode_fps = o.timecode_fps;
+  so.ignore_unknown = o.ignore_unknown;
+  so.format = o.gt_format;
+  so.fps = o.gt_fps > 0 ? o.gt_fps : o.fps;
+  AvatarSequence gt = LoadAvatarSequence(o.gt, s.avatar, so);
+  s.score_fps = o.score_fps > 0 ? o.score_fps : gt.fps;
+  s.gt_input = InputOf(gt);
+  s.gt_input.resampled = ResampleSequence(&gt, s.score_fps);
+  if (!gt.Warning().empty()) s.warnings.push_back(gt.Warning());
+  s.gt = std::move(gt.seq);
   long t = static_cast<long>(s.gt.rows());
   if (need_pred) {
-    s.pred = LoadSequenceFor(o.pred, s.avatar);
+    so.format = o.pred_format;
+    so.fps = o.pred_fps > 0 ? o.pred_fps : o.fps;
+    AvatarSequence pred = LoadAvatarSequence(o.pred, s.avatar, so);
+    s.pred_input = InputOf(pred);
+    s.pred_input.resampled = ResampleSequence(&pred, s.score_fps);
+    if (!pred.Warning().empty()) s.warnings.push_back(pred.Warning());
+    s.pred = std::move(pred.seq);
     const long tp = static_cast<long>(s.pred.rows());
+    const std::string at =
+        s.gt_input.resampled || s.pred_input.resampled ? " at " + FpsText(s.score_fps) + " Hz" : "";
     if (tp != t && !o.trim)
-      throw InputError(o.pred + ": " + std::to_string(tp) + " frames, but the GT " + o.gt +
-                       " has " + std::to_string(t) + " (pass --trim to score the common length)");
+      throw InputError(o.pred + ": " + std::to_string(tp) + " frames" + at + ", but the GT " +
+                       o.gt + " has " + std::to_string(t) +
+                       " (pass --trim to score the common length)");
     t = std::min(t, tp);
     s.pred_hash = HashFile(o.pred);
   }
@@ -144,6 +183,11 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
                      s.method.model_hash + "\n" + "render " + std::to_string(s.render.width) + "x" +
                      std::to_string(s.render.height) + " spp " + std::to_string(s.render.spp) +
                      " shadows " + std::to_string(s.render.shadows) + "\n";
+  // How the GT was read changes its frames only through the timecode rate and
+  // resampling; plain files keep the key they always had.
+  if (s.gt_input.format == "csv" || s.gt_input.resampled)
+    s.cache_key_text += "gt input " + s.gt_input.format + " " + FpsText(s.gt_input.fps) +
+                        " Hz -> " + FpsText(s.score_fps) + " Hz\n";
   return s;
 }
 
@@ -341,8 +385,13 @@ std::string ScoreValidate(const ScoreJobOptions& o, bool need_pred) {
   if (need_pred && o.pred.empty()) return "--pred: the prediction file is required";
   if (o.detector != "image" && o.detector != "oracle")
     return "--detector = '" + o.detector + "': must be image or oracle";
-  if (!(o.fps > 0 && std::isfinite(o.fps)))
-    return "--fps = " + std::to_string(o.fps) + ": must be > 0";
+  if (!(o.fps > 0 && std::isfinite(o.fps))) return "--fps = " + FpsText(o.fps) + ": must be > 0";
+  for (const auto& [name, v] : {std::pair<const char*, double>{"--gt-fps", o.gt_fps},
+                                {"--pred-fps", o.pred_fps},
+                                {"--score-fps", o.score_fps},
+                                {"--timecode-fps", o.timecode_fps}})
+    if (!(v >= 0 && std::isfinite(v)))
+      return std::string(name) + " = " + FpsText(v) + ": must be > 0 (or 0 = default)";
   if (!(o.closure_threshold_px > 0 && std::isfinite(o.closure_threshold_px)))
     return "--closure-threshold = " + std::to_string(o.closure_threshold_px) + ": must be > 0";
   if (o.render.threads < 0)
@@ -412,6 +461,8 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   src.gt_hash = s.gt_hash;
   src.pred_hash = s.pred_hash;
   src.total_frames = s.total_frames;
+  src.gt_input = s.gt_input;
+  src.pred_input = s.pred_input;
 
   Results& r = result.results;
   r.model = o.model_name.empty() ? Stem(o.pred) : o.model_name;
@@ -423,7 +474,7 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   r.settings.height = s.render.height;
   r.settings.spp = s.render.spp;
   r.settings.shadows = s.render.shadows;
-  r.settings.fps = o.fps;
+  r.settings.fps = s.score_fps;
   r.settings.closure_threshold_px = o.closure_threshold_px;
   r.settings.summary = o.summary;
   r.sequences.push_back(std::move(seq));
@@ -434,6 +485,7 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   result.workers = loop.workers;
   result.seconds = loop.seconds;
   result.timings = loop.timings;
+  result.warnings = s.warnings;
 
   if (!o.out.empty()) {
     StagedOutput staged(o.out);

@@ -18,13 +18,24 @@ namespace ae {
 
 struct ScoreJobOptions {
   std::string avatar;  // built-in name or .gltf/.glb path; empty = default avatar
-  std::string gt;      // (T, D) GT coefficients, .npy
-  std::string pred;    // (T', D) predicted coefficients, .npy
-  std::string frames;  // "A:B" half-open range of the GT's frames; empty = all
-  // A length mismatch is an error unless `trim`: then both are cut to the
-  // shorter length (before `frames` applies).
+  // GT and predicted coefficients: .npy, .npz, .csv or .json
+  // (decoder/coefficient_file.h), by extension unless *_format names it.
+  std::string gt, pred;
+  std::string gt_format, pred_format;
+  // Frame rates, Hz. A file that states its rate (CSV timecodes, JSON
+  // exportFps, npz fps) uses it; otherwise gt_fps / pred_fps, where 0 means
+  // `fps`. Both are put on the scoring rate `score_fps` (0 = the GT's) by
+  // linear interpolation on a common time axis (frame 0 of each file at
+  // t = 0) when their rates differ from it; a file already at it is used as is.
+  double fps = 100;
+  double gt_fps = 0, pred_fps = 0;
+  double score_fps = 0;
+  double timecode_fps = 0;      // CSV timecode rate; 0 = inferred
+  bool ignore_unknown = false;  // named columns the avatar lacks: ignored, else an error
+  std::string frames;           // "A:B" half-open range of the (resampled) GT frames; empty = all
+  // A length mismatch (after resampling) is an error unless `trim`: then both
+  // are cut to the shorter length (before `frames` applies).
   bool trim = false;
-  double fps = 100;  // frame rate of both sequences (for reports and tolerances)
 
   std::string detector = "image";  // "image" (OpenCV on the renders) or "oracle"
   std::string landmark_model;      // empty = DefaultLandmarkModelPath()
@@ -69,6 +80,7 @@ struct ScoreJobResult {
   int workers = 0;
   double seconds = 0;  // wall clock of the frame loop
   ScoreTimings timings;
+  std::vector<std::string> warnings;  // missing / ignored names of the inputs, one line each
 };
 
 // Throws ae::Error; writes nothing under `out` unless everything succeeded.

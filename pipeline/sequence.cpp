@@ -1,30 +1,154 @@
 #include "pipeline/sequence.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 #include "decoder/error.h"
+#include "decoder/resample.h"
 #include "pipeline/frame_range.h"
 
 namespace ae {
+namespace {
 
-NpyArray LoadSequenceFor(const std::string& path, const Avatar& avatar) {
-  NpyArray seq = ReadCoefficientSequence(path);
-  const size_t d = seq.cols();
-  if (static_cast<int>(d) != avatar.coefficient_count())
-    throw InputError(path + ": shape (" + std::to_string(seq.rows()) + ", " + std::to_string(d) +
-                     "): " + std::to_string(d) + " columns, but avatar " + avatar.source + " has " +
-                     std::to_string(avatar.coefficient_count()) + " coefficients");
-  if (seq.rows() == 0) throw InputError(path + ": shape (0, " + std::to_string(d) + "): no frames");
-  for (size_t t = 0; t < seq.rows(); ++t)
+std::string Hz(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
+std::string CheckOptions(const SequenceOptions& o) {
+  if (!(o.fps > 0) || !std::isfinite(o.fps)) return "--fps = " + Hz(o.fps) + ": must be > 0";
+  if (o.timecode_fps < 0 || !std::isfinite(o.timecode_fps))
+    return "--timecode-fps = " + Hz(o.timecode_fps) + ": must be > 0 (or 0 = infer)";
+  return "";
+}
+
+}  // namespace
+
+std::string AvatarSequence::Warning() const {
+  if (!named || (mapping.missing.empty() && mapping.unknown.empty())) return "";
+  std::string w = path + ":";
+  if (!mapping.missing.empty())
+    w += " " + std::to_string(mapping.missing.size()) +
+         " avatar coefficients not in the file are 0 (" + JoinNames(mapping.missing) + ")";
+  if (!mapping.unknown.empty())
+    w += std::string(mapping.missing.empty() ? "" : ";") + " ignored " +
+         std::to_string(mapping.unknown.size()) + " columns the avatar lacks (" +
+         JoinNames(mapping.unknown) + ")";
+  return w;
+}
+
+AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
+                                  const SequenceOptions& o) {
+  if (std::string p = CheckOptions(o); !p.empty()) throw UsageError(p);
+  CoefficientFileOptions fo;
+  fo.format = o.format;
+  fo.timecode_fps = o.timecode_fps;
+  NamedSequence file = ReadCoefficientFile(path, fo);
+  AvatarSequence s;
+  s.path = path;
+  s.format = file.format;
+  s.fps_from_file = file.fps > 0;
+  s.fps = s.fps_from_file ? file.fps : o.fps;
+  s.times = std::move(file.times);
+  const size_t d = static_cast<size_t>(avatar.coefficient_count());
+  const size_t t_count = file.frames;
+  if (file.names.empty()) {
+    if (file.columns != d)
+      throw InputError(path + ": shape (" + std::to_string(t_count) + ", " +
+                       std::to_string(file.columns) + "): " + std::to_string(file.columns) +
+                       " columns, but avatar " + avatar.source + " has " + std::to_string(d) +
+                       " coefficients");
+    s.seq.shape = {t_count, d};
+    s.seq.data = std::move(file.data);
+  } else {
+    s.named = true;
+    s.mapping = MapCoefficientNames(file.names, avatar.coefficient_names, path);
+    if (!s.mapping.unknown.empty() && !o.ignore_unknown)
+      throw InputError(path + ": " + std::to_string(s.mapping.unknown.size()) +
+                       " columns that avatar " + avatar.source +
+                       " does not have: " + JoinNames(s.mapping.unknown, 1000) +
+                       " (pass --ignore-unknown to ignore them)");
+    if (s.mapping.missing.size() == d)
+      throw InputError(path + ": no column matches a coefficient of avatar " + avatar.source +
+                       " (file columns: " + JoinNames(file.names) + ")");
+    s.seq.shape = {t_count, d};
+    s.seq.data.assign(t_count * d, 0.0f);
+    for (size_t t = 0; t < t_count; ++t)
+      for (size_t c = 0; c < d; ++c)
+        if (const int j = s.mapping.column_of[c]; j >= 0)
+          s.seq.data[t * d + c] = file.data[t * file.columns + j];
+  }
+  if (t_count == 0) throw InputError(path + ": shape (0, " + std::to_string(d) + "): no frames");
+  for (size_t t = 0; t < t_count; ++t)
     for (size_t c = 0; c < d; ++c) {
-      const float v = seq.data[t * d + c];
+      const float v = s.seq.data[t * d + c];
       if (!std::isfinite(v))
         throw InputError(path + ": frame " + std::to_string(t) + ", column " + std::to_string(c) +
                          " (" + avatar.coefficient_names[c] + "): value " + std::to_string(v) +
                          " is not finite");
     }
-  return seq;
+  return s;
+}
+
+NpyArray LoadSequenceFor(const std::string& path, const Avatar& avatar) {
+  return LoadAvatarSequence(path, avatar, SequenceOptions{}).seq;
+}
+
+bool ResampleSequence(AvatarSequence* s, double fps) {
+  bool uniform = true;
+  for (size_t i = 0; i < s->times.size() && uniform; ++i) uniform = s->times[i] == i / s->fps;
+  if (s->fps == fps && uniform) {
+    s->times.clear();
+    return false;
+  }
+  size_t k = 0;
+  s->seq.data =
+      ResampleLinear(s->seq.data, s->seq.rows(), s->seq.cols(), s->times, s->fps, fps, &k);
+  s->seq.shape[0] = k;
+  s->resampled_from = s->fps;
+  s->fps = fps;
+  s->times.clear();
+  return true;
+}
+
+std::string DescribeSequenceMapping(const std::string& path, const Avatar& avatar,
+                                    const SequenceOptions& o) {
+  SequenceOptions lenient = o;
+  lenient.ignore_unknown = true;
+  const AvatarSequence s = LoadAvatarSequence(path, avatar, lenient);
+  std::ostringstream out;
+  out << "coefficients " << path << "\n";
+  out << "format       " << s.format << (s.named ? ", named columns" : ", columns in avatar order")
+      << "\n";
+  out << "frames       " << s.seq.rows() << "\n";
+  out << "frame rate   " << Hz(s.fps) << " Hz ("
+      << (s.fps_from_file ? (s.format == "csv" ? "from the timecodes" : "from the file")
+                          : "--fps, the file states none")
+      << ")\n";
+  out << "avatar       " << avatar.source << " (" << avatar.coefficient_count()
+      << " coefficients)\n";
+  if (!s.named) return out.str();
+  out << "mapping      " << (avatar.coefficient_count() - s.mapping.missing.size()) << " of "
+      << avatar.coefficient_count() << " coefficients from the file\n";
+  for (int c = 0; c < avatar.coefficient_count(); ++c) {
+    char line[200];
+    const int j = s.mapping.column_of[c];
+    if (j >= 0)
+      std::snprintf(line, sizeof(line), "  %3d  %-22s <- column %d '%s'", c,
+                    avatar.coefficient_names[c].c_str(), j, s.mapping.file_name[c].c_str());
+    else
+      std::snprintf(line, sizeof(line), "  %3d  %-22s missing: 0 in every frame", c,
+                    avatar.coefficient_names[c].c_str());
+    out << line << "\n";
+  }
+  out << "unknown      " << s.mapping.unknown.size()
+      << " columns the avatar lacks (an error unless --ignore-unknown)";
+  for (const std::string& u : s.mapping.unknown) out << "\n  " << u;
+  out << "\n";
+  return out.str();
 }
 
 std::pair<int, float> ParseCoefficientSetting(const std::string& text, const Avatar& avatar) {
@@ -45,8 +169,11 @@ std::pair<int, float> ParseCoefficientSetting(const std::string& text, const Ava
 
 CoefficientFrames::CoefficientFrames(const Avatar& avatar, const std::string& coeffs,
                                      const std::string& frames,
-                                     const std::vector<std::string>& sets)
-    : context_(coeffs.empty() ? "--set" : coeffs) {
+                                     const std::vector<std::string>& sets,
+                                     const SequenceOptions& options)
+    : context_(!coeffs.empty() ? coeffs
+               : sets.empty()  ? "neutral"
+                               : "--set") {
   for (const std::string& s : sets) overrides_.push_back(ParseCoefficientSetting(s, avatar));
   if (coeffs.empty()) {
     if (!frames.empty()) throw UsageError("--frames " + frames + ": needs --coeffs");
@@ -54,7 +181,9 @@ CoefficientFrames::CoefficientFrames(const Avatar& avatar, const std::string& co
     seq_.data.assign(avatar.coefficient_count(), 0.0f);
     return;
   }
-  seq_ = LoadSequenceFor(coeffs, avatar);
+  AvatarSequence s = LoadAvatarSequence(coeffs, avatar, options);
+  warning_ = s.Warning();
+  seq_ = std::move(s.seq);
   const FrameRange r = (frames.empty() ? FrameRange{} : FrameRange::Parse(frames))
                            .Resolve(static_cast<long>(seq_.rows()), coeffs);
   begin_ = r.begin;

@@ -15,6 +15,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   espeak-ng libespeak-ng-dev
   ffmpeg
+  libzip-dev python3-numpy
 )
 
 missing=()
