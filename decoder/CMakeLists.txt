@@ -2,10 +2,17 @@
 # pkg-config: Debian's libzip CMake config also requires the zipcmp tools.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# EXT_meshopt_compression (Debian libmeshoptimizer-dev) and
+# KHR_draco_mesh_compression (Debian libdraco-dev) for the glTF loader.
+find_package(meshoptimizer REQUIRED)
+find_package(draco REQUIRED)
 
 add_library(ae_decoder
   avatar.cpp
   gltf_loader.cpp
+  gltf_meshopt.cpp
+  gltf_draco.cpp
+  texture_transform.cpp
   texture_basis.cpp
   decoder.cpp
   npy.cpp
@@ -17,4 +24,5 @@ add_library(ae_decoder
 target_link_libraries(ae_decoder
   PUBLIC ae_root glm::glm
   PRIVATE ae_warnings TinyGLTF::TinyGLTF OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
-          PkgConfig::LIBZIP)
+          PkgConfig::LIBZIP
+          meshoptimizer::meshoptimizer draco::draco)

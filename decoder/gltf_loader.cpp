@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <set>
 #include <unordered_map>
@@ -22,15 +23,83 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/gltf_draco.h"
+#include "decoder/gltf_meshopt.h"
 #include "decoder/texture_basis.h"
+#include "decoder/texture_transform.h"
 
 namespace ae {
 namespace {
 
 using json = nlohmann::json;
 
-// Extensions whose content we decode (or that change nothing we read).
-const char* const kSupportedRequired[] = {"KHR_mesh_quantization", "KHR_lights_punctual"};
+// What the loader does with an extension named in extensionsUsed or
+// extensionsRequired (glTF 2.0 section 3.12: a loader must refuse a file that
+// requires what it does not support; "used" alone means the file can be read
+// without it, but it may draw differently, so we say so).
+enum class Support {
+  kDecoded,   // read and applied
+  kNoEffect,  // ignored: changes nothing the renderer draws
+  kFallback,  // ignored: the file must carry a fallback, checked where it is used
+  kWarn,      // ignored with a warning: the renderer draws something different
+  kRefuse,    // an error even when only used: ignoring it would draw the wrong geometry
+};
+
+struct ExtensionRule {
+  const char* name;
+  Support support;
+  const char* why;  // for kWarn and kRefuse messages
+};
+
+const char kNotShaded[] =
+    "not rendered (the renderer shades base colour, roughness and metallic only)";
+
+const ExtensionRule kExtensions[] = {
+    {"KHR_mesh_quantization", Support::kDecoded, ""},
+    {"KHR_lights_punctual", Support::kDecoded, ""},
+    {"KHR_texture_transform", Support::kDecoded, ""},
+    {"EXT_meshopt_compression", Support::kDecoded, ""},
+    {"KHR_draco_mesh_compression", Support::kDecoded, ""},
+    {"KHR_xmp_json_ld", Support::kNoEffect, ""},
+    {"KHR_xmp", Support::kNoEffect, ""},
+    {"KHR_animation_pointer", Support::kNoEffect, ""},   // animations are not read
+    {"KHR_materials_variants", Support::kNoEffect, ""},  // primitive.material is the default
+    {"KHR_texture_basisu", Support::kFallback, ""},
+    {"EXT_texture_webp", Support::kFallback, ""},
+    {"EXT_texture_avif", Support::kFallback, ""},
+    {"MSFT_texture_dds", Support::kFallback, ""},
+    {"KHR_materials_clearcoat", Support::kWarn, kNotShaded},
+    {"KHR_materials_sheen", Support::kWarn, kNotShaded},
+    {"KHR_materials_specular", Support::kWarn, kNotShaded},
+    {"KHR_materials_ior", Support::kWarn, kNotShaded},
+    {"KHR_materials_transmission", Support::kWarn, kNotShaded},
+    {"KHR_materials_volume", Support::kWarn, kNotShaded},
+    {"KHR_materials_iridescence", Support::kWarn, kNotShaded},
+    {"KHR_materials_anisotropy", Support::kWarn, kNotShaded},
+    {"KHR_materials_dispersion", Support::kWarn, kNotShaded},
+    {"KHR_materials_emissive_strength", Support::kWarn, kNotShaded},
+    {"KHR_materials_unlit", Support::kWarn, "not rendered (unlit materials are shaded as lit)"},
+    {"KHR_materials_pbrSpecularGlossiness", Support::kWarn,
+     "not read (the metallic-roughness base colour is drawn, or white)"},
+    {"MSFT_lod", Support::kWarn, "not read (the full-detail mesh is drawn)"},
+    {"EXT_mesh_gpu_instancing", Support::kRefuse,
+     "not supported: its instances would be missing (re-export with instances expanded, e.g. "
+     "gltfpack without -mi)"},
+    {"KHR_mesh_gpu_instancing", Support::kRefuse,
+     "not supported: its instances would be missing (re-export with instances expanded)"},
+};
+
+const ExtensionRule* FindExtension(const std::string& name) {
+  for (const ExtensionRule& r : kExtensions)
+    if (name == r.name) return &r;
+  return nullptr;
+}
+
+// KTX2 / Basis Universal textures: no Debian library decodes them.
+const char kBasisuHint[] =
+    "KTX2/Basis Universal textures cannot be decoded; convert them to PNG or JPEG (e.g. "
+    "`ktx extract --transcode rgba8` from KTX-Software, or re-run gltfpack without -tc on the "
+    "source asset)";
 
 std::string OneLine(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
@@ -184,7 +253,17 @@ const char* ModeName(int mode) {
 }
 
 // What an accessor may hold for one use (glTF 2.0 + KHR_mesh_quantization).
-enum class Use { kPosition, kNormal, kTexcoord, kTargetPosition, kTargetNormal, kIndices };
+enum class Use {
+  kPosition,
+  kNormal,
+  kTexcoord,
+  kTargetPosition,
+  kTargetNormal,
+  kIndices,
+  kJoints,
+  kWeights,
+  kInverseBind,
+};
 
 struct Allowed {
   std::vector<int> any;         // allowed normalized or not
@@ -207,6 +286,12 @@ Allowed AllowedFor(Use use) {
       return {{F, B, S}, {}, "FLOAT, BYTE or SHORT"};
     case Use::kIndices:
       return {{UB, US, UI}, {}, "UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT"};
+    case Use::kJoints:
+      return {{UB, US}, {}, "UNSIGNED_BYTE or UNSIGNED_SHORT"};
+    case Use::kWeights:
+      return {{F}, {UB, US}, "FLOAT, normalized UNSIGNED_BYTE or normalized UNSIGNED_SHORT"};
+    case Use::kInverseBind:
+      return {{F}, {}, "FLOAT"};
   }
   return {};
 }
@@ -245,6 +330,22 @@ double ComponentValue(const unsigned char* p, int ct, bool normalized) {
   }
 }
 
+// glTF 2.0 section 3.11 "normalized" mapping of an integer component value.
+double NormalizedValue(double v, int ct) {
+  switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+      return std::max(v / 127.0, -1.0);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return v / 255.0;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+      return std::max(v / 32767.0, -1.0);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return v / 65535.0;
+    default:
+      return v;
+  }
+}
+
 float SrgbToLinear(float s) {
   return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
 }
@@ -265,6 +366,13 @@ struct PrimitiveRange {
   bool flipped = false;  // winding reversed (negative-determinant node transform)
 };
 
+// The UV set a material's base-colour texture samples (textureInfo.texCoord,
+// or the KHR_texture_transform override) and the transform applied to it.
+struct UvSet {
+  int tex_coord = 0;
+  TextureTransform transform;
+};
+
 struct TargetBuild {
   std::vector<uint32_t> vertices;
   std::vector<glm::vec3> d_position;
@@ -281,6 +389,7 @@ class Loader {
     ReadFileAndJson();
     CheckJson();
     ParseWithTinyGltf();
+    DecodeMeshoptViews();
     avatar_.source = path_;
     LoadMaterialsAndTextures();
     TraverseScene();
@@ -352,12 +461,28 @@ class Loader {
       if (!req->is_array()) Fail("extensionsRequired: not an array");
       for (size_t i = 0; i < req->size(); ++i) {
         const std::string name = (*req)[i].is_string() ? (*req)[i].get<std::string>() : "?";
-        bool ok = false;
-        for (const char* s : kSupportedRequired) ok = ok || name == s;
-        if (!ok)
-          Fail("extensionsRequired[" + std::to_string(i) + "] '" + name +
-               "': extension not supported (supported: KHR_mesh_quantization, "
-               "KHR_lights_punctual)");
+        const std::string field = "extensionsRequired[" + std::to_string(i) + "] '" + name + "'";
+        const ExtensionRule* rule = FindExtension(name);
+        if (name == "KHR_texture_basisu") Fail(field + ": " + kBasisuHint);
+        if (!rule || (rule->support != Support::kDecoded && rule->support != Support::kNoEffect))
+          Fail(field +
+               ": extension not supported (supported: KHR_mesh_quantization, KHR_lights_punctual, "
+               "KHR_texture_transform, EXT_meshopt_compression, KHR_draco_mesh_compression)");
+      }
+    }
+    if (const json* used = Find(doc_, "extensionsUsed")) {
+      if (!used->is_array()) Fail("extensionsUsed: not an array");
+      for (size_t i = 0; i < used->size(); ++i) {
+        const std::string name = (*used)[i].is_string() ? (*used)[i].get<std::string>() : "?";
+        const std::string field = "extensionsUsed[" + std::to_string(i) + "] '" + name + "'";
+        const ExtensionRule* rule = FindExtension(name);
+        if (!rule) {
+          Warn(field + ": unknown extension, ignored (the file may render differently)");
+        } else if (rule->support == Support::kWarn) {
+          Warn(field + ": " + rule->why);
+        } else if (rule->support == Support::kRefuse) {
+          Fail(field + ": " + rule->why);
+        }
       }
     }
     if (const json* buffers = Find(doc_, "buffers")) {
@@ -368,6 +493,10 @@ class Loader {
           Fail(field + ".byteLength: missing or not a non-negative integer");
         const unsigned long long want = b["byteLength"].get<unsigned long long>();
         const json* uri = Find(b, "uri");
+        if (!uri && IsMeshoptFallback(b)) {
+          fallback_buffers_.insert(static_cast<int>(i));
+          continue;
+        }
         if (!uri) {
           if (!binary_ || i != 0)
             Fail(field + ": no uri (only the first buffer of a .glb may omit it)");
@@ -403,6 +532,24 @@ class Loader {
     }
   }
 
+  // EXT_meshopt_compression: a buffer with `fallback: true` holds no data
+  // (every bufferView into it is compressed elsewhere) and may have no uri.
+  static bool IsMeshoptFallback(const json& buffer) {
+    const json* ext = Find(buffer, "extensions");
+    const json* mo = ext ? Find(*ext, "EXT_meshopt_compression") : nullptr;
+    const json* fb = mo ? Find(*mo, "fallback") : nullptr;
+    return fb && fb->is_boolean() && fb->get<bool>();
+  }
+
+  void Warn(const std::string& what) const {
+    const std::string line = path_ + ": " + what;
+    if (options_.warnings) {
+      options_.warnings->push_back(line);
+    } else {
+      std::cerr << "warning: " << line << "\n";
+    }
+  }
+
   static const json* Find(const json& o, const char* key) {
     if (!o.is_object()) return nullptr;
     auto it = o.find(key);
@@ -415,6 +562,7 @@ class Loader {
     gltf.SetImageLoader(&KeepImageBytes, &load_images);
     std::string err, warn;
     const std::string base = dir_.empty() ? "." : dir_.substr(0, dir_.size() - 1);
+    if (!fallback_buffers_.empty()) ReplaceFallbackBuffers();
     bool ok;
     if (binary_) {
       ok = gltf.LoadBinaryFromMemory(&model_, &err, &warn,
@@ -427,6 +575,97 @@ class Loader {
     if (!ok) Fail("glTF parse error: " + OneLine(err.empty() ? "unknown tinygltf failure" : err));
     bytes_.clear();
     bytes_.shrink_to_fit();
+  }
+
+  // tinygltf needs data for every buffer: a meshopt fallback buffer becomes a
+  // 4-byte data uri in the JSON it parses (nothing reads it: ViewBytes serves
+  // its bufferViews from the decoded data).
+  void ReplaceFallbackBuffers() {
+    json patched = doc_;
+    for (int i : fallback_buffers_)
+      patched["buffers"][i] =
+          json{{"byteLength", 4}, {"uri", "data:application/octet-stream;base64,AAAAAA=="}};
+    const std::string text = patched.dump();
+    if (!binary_) {
+      bytes_ = text;
+      return;
+    }
+    // GLB 2.0: 12-byte header, JSON chunk padded with spaces to 4 bytes, then
+    // the original BIN chunk (if any) as is.
+    const auto* u = reinterpret_cast<const unsigned char*>(bytes_.data());
+    const uint32_t json_len = Le32(u + 12);
+    const size_t bin_at = 20 + ((json_len + 3u) & ~3u);
+    const std::string rest = bin_at < bytes_.size() ? bytes_.substr(bin_at) : std::string();
+    std::string chunk = text;
+    while (chunk.size() % 4) chunk += ' ';
+    std::string out(20, '\0');
+    auto put32 = [&](size_t at, uint32_t v) {
+      for (int k = 0; k < 4; ++k) out[at + k] = static_cast<char>((v >> (8 * k)) & 0xFF);
+    };
+    out.replace(0, 4, "glTF");
+    put32(4, 2);
+    put32(8, static_cast<uint32_t>(20 + chunk.size() + rest.size()));
+    put32(12, static_cast<uint32_t>(chunk.size()));
+    put32(16, 0x4E4F534Au);
+    bytes_ = out + chunk + rest;
+  }
+
+  // EXT_meshopt_compression: decodes every compressed bufferView once, before
+  // any accessor is read (ViewBytes then serves the decoded bytes).
+  void DecodeMeshoptViews() {
+    const json* views = Find(doc_, "bufferViews");
+    for (size_t i = 0; views && views->is_array() && i < views->size(); ++i) {
+      const json* ext = Find((*views)[i], "extensions");
+      const json* mo = ext ? Find(*ext, "EXT_meshopt_compression") : nullptr;
+      if (!mo) continue;
+      const std::string field =
+          "bufferViews[" + std::to_string(i) + "].extensions.EXT_meshopt_compression";
+      auto number = [&](const char* key, bool required, size_t def) -> size_t {
+        const json* v = Find(*mo, key);
+        if (!v) {
+          if (required) Fail(field + "." + key + ": missing");
+          return def;
+        }
+        if (!v->is_number_unsigned())
+          Fail(field + "." + key + " " + v->dump() + ": not a non-negative integer");
+        return v->get<size_t>();
+      };
+      auto text = [&](const char* key, const char* def) -> std::string {
+        const json* v = Find(*mo, key);
+        if (!v) return def;
+        if (!v->is_string()) Fail(field + "." + key + " " + v->dump() + ": not a string");
+        return v->get<std::string>();
+      };
+      MeshoptView view;
+      const size_t buffer = number("buffer", true, 0);
+      const size_t offset = number("byteOffset", false, 0);
+      const size_t length = number("byteLength", true, 0);
+      view.byte_stride = number("byteStride", true, 0);
+      view.count = number("count", true, 0);
+      view.mode = text("mode", "");
+      if (view.mode.empty()) Fail(field + ".mode: missing");
+      view.filter = text("filter", "NONE");
+      if (buffer >= model_.buffers.size())
+        Fail(field + ".buffer " + std::to_string(buffer) + ": out of range (" +
+             std::to_string(model_.buffers.size()) + " buffers)");
+      if (fallback_buffers_.count(static_cast<int>(buffer)))
+        Fail(field + ".buffer " + std::to_string(buffer) +
+             ": is a fallback buffer without data (the compressed data must be elsewhere)");
+      const auto& data = model_.buffers[buffer].data;
+      if (offset + length > data.size())
+        Fail(field + ": byteOffset " + std::to_string(offset) + " + byteLength " +
+             std::to_string(length) + " exceeds buffers[" + std::to_string(buffer) + "] size " +
+             std::to_string(data.size()) + " (out of buffer bounds)");
+      std::vector<unsigned char> decoded =
+          DecodeMeshoptView(view, data.data() + offset, length, path_ + ": " + field);
+      const size_t view_length = model_.bufferViews[i].byteLength;
+      if (decoded.size() != view_length)
+        Fail(field + ": count " + std::to_string(view.count) + " x byteStride " +
+             std::to_string(view.byte_stride) + " = " + std::to_string(decoded.size()) +
+             " bytes, but bufferViews[" + std::to_string(i) + "].byteLength is " +
+             std::to_string(view_length));
+      decoded_views_.emplace(static_cast<int>(i), std::move(decoded));
+    }
   }
 
   // ---- accessors ---------------------------------------------------------
@@ -459,6 +698,10 @@ class Loader {
            ComponentName(a.componentType) + ") must be normalized here, expected " + allowed.text);
     const bool normalized = a.normalized && a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT;
     if (use == Use::kIndices && a.normalized) Fail(where + ": indices must not be normalized");
+    if (auto it = draco_accessors_.find(index); it != draco_accessors_.end()) {
+      *count_out = a.count;  // DecodeDraco checked the count and the component count
+      return it->second;
+    }
 
     const int nc = TypeComponents(a.type);
     const int cs = ComponentSize(a.componentType);
@@ -543,6 +786,15 @@ class Loader {
       Fail(where + ": bufferView " + std::to_string(view) + " out of range (" +
            std::to_string(model_.bufferViews.size()) + " bufferViews)");
     const tinygltf::BufferView& bv = model_.bufferViews[view];
+    if (auto it = decoded_views_.find(view); it != decoded_views_.end()) {
+      *data = it->second.data();
+      *length = it->second.size();
+      return;
+    }
+    if (fallback_buffers_.count(bv.buffer))
+      Fail("bufferViews[" + std::to_string(view) + "]: points into buffers[" +
+           std::to_string(bv.buffer) +
+           "], an EXT_meshopt_compression fallback buffer without data, but is not compressed");
     if (bv.buffer < 0 || bv.buffer >= static_cast<int>(model_.buffers.size()))
       Fail("bufferViews[" + std::to_string(view) + "].buffer " + std::to_string(bv.buffer) +
            " out of range (" + std::to_string(model_.buffers.size()) + " buffers)");
@@ -561,8 +813,22 @@ class Loader {
   void LoadMaterialsAndTextures() {
     std::map<int, Texture> decoded;  // by image index
     avatar_.textures.resize(model_.textures.size());
+    const json* textures = Find(doc_, "textures");
     for (size_t t = 0; t < model_.textures.size(); ++t) {
       const int src = model_.textures[t].source;
+      if (src < 0 && options_.load_images && textures && textures->is_array() &&
+          t < textures->size()) {
+        // An image format only an extension names, without a PNG/JPEG fallback.
+        const json* ext = Find((*textures)[t], "extensions");
+        for (auto it = ext && ext->is_object() ? ext->begin() : json::const_iterator();
+             ext && ext->is_object() && it != ext->end(); ++it) {
+          const std::string field = "textures[" + std::to_string(t) + "].extensions." + it.key();
+          if (it.key() == "KHR_texture_basisu")
+            Fail(field + ": no fallback source; " + kBasisuHint);
+          Fail(field + ": no fallback source (PNG or JPEG) and " + it.key() +
+               " images cannot be decoded");
+        }
+      }
       if (src < 0) continue;
       if (src >= static_cast<int>(model_.images.size()))
         Fail("textures[" + std::to_string(t) + "].source " + std::to_string(src) +
@@ -597,7 +863,54 @@ class Loader {
              " textures)");
       if (ti >= 0 && avatar_.textures[ti].width > 0) mat.base_color_texture = ti;
       avatar_.materials.push_back(mat);
+      material_uv_.push_back(ParseUvSet(static_cast<int>(m)));
     }
+  }
+
+  // materials[m].pbrMetallicRoughness.baseColorTexture's texCoord and
+  // KHR_texture_transform (offset, rotation, scale, texCoord).
+  UvSet ParseUvSet(int m) const {
+    UvSet out;
+    const json* materials = Find(doc_, "materials");
+    if (!materials || !materials->is_array() || m >= static_cast<int>(materials->size()))
+      return out;
+    const json* pbr = Find((*materials)[m], "pbrMetallicRoughness");
+    const json* info = pbr ? Find(*pbr, "baseColorTexture") : nullptr;
+    if (!info) return out;
+    const std::string field =
+        "materials[" + std::to_string(m) + "].pbrMetallicRoughness.baseColorTexture";
+    auto tex_coord = [&](const json& o, const std::string& f) -> int {
+      const json* v = Find(o, "texCoord");
+      if (!v) return -1;
+      if (!v->is_number_integer() || v->get<long long>() < 0 || v->get<long long>() > 255)
+        Fail(f + ".texCoord " + v->dump() + ": not an integer in [0, 255]");
+      return v->get<int>();
+    };
+    out.tex_coord = std::max(tex_coord(*info, field), 0);
+    const json* ext = Find(*info, "extensions");
+    const json* tt = ext ? Find(*ext, "KHR_texture_transform") : nullptr;
+    if (!tt) return out;
+    const std::string tf = field + ".extensions.KHR_texture_transform";
+    if (!tt->is_object()) Fail(tf + ": not an object");
+    auto vec2 = [&](const char* key, glm::dvec2* v) {
+      const json* a = Find(*tt, key);
+      if (!a) return;
+      if (!a->is_array() || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
+        Fail(tf + "." + key + " " + a->dump() + ": expected an array of 2 numbers");
+      *v = glm::dvec2((*a)[0].get<double>(), (*a)[1].get<double>());
+      if (!std::isfinite(v->x) || !std::isfinite(v->y)) Fail(tf + "." + key + ": not finite");
+    };
+    vec2("offset", &out.transform.offset);
+    vec2("scale", &out.transform.scale);
+    if (const json* r = Find(*tt, "rotation")) {
+      if (!r->is_number() || !std::isfinite(r->get<double>()))
+        Fail(tf + ".rotation " + r->dump() + ": not a finite number");
+      out.transform.rotation = r->get<double>();
+    }
+    const int override_tc = tex_coord(*tt, tf);
+    if (override_tc >= 0) out.tex_coord = override_tc;
+    out.transform.tex_coord = override_tc;
+    return out;
   }
 
   Texture DecodeImage(int index, const std::string& name) const {
@@ -744,7 +1057,7 @@ class Loader {
       if (node.mesh >= static_cast<int>(model_.meshes.size()))
         Fail("nodes[" + std::to_string(index) + "].mesh " + std::to_string(node.mesh) +
              " out of range (" + std::to_string(model_.meshes.size()) + " meshes)");
-      AddMesh(index, node.mesh, world);
+      AddMesh(index, node.mesh, world, node.skin);
     }
     if (node.camera >= 0 && !avatar_.camera) {
       if (node.camera >= static_cast<int>(model_.cameras.size()))
@@ -833,7 +1146,58 @@ class Loader {
     return names;
   }
 
-  void AddMesh(int node_index, int mesh_index, const glm::dmat4& world) {
+  // Joint matrices of skin `skin_index` (glTF 2.0 section 3.7.3): the joint
+  // node's world transform times its inverse bind matrix, in joint order.
+  std::vector<glm::dmat4> JointMatrices(int skin_index) {
+    const std::string sfield = "skins[" + std::to_string(skin_index) + "]";
+    if (skin_index >= static_cast<int>(model_.skins.size()))
+      Fail(sfield + ": out of range (" + std::to_string(model_.skins.size()) + " skins)");
+    const tinygltf::Skin& skin = model_.skins[skin_index];
+    std::vector<double> ibm;
+    if (skin.inverseBindMatrices >= 0) {
+      size_t cnt;
+      ibm = ReadAccessor(skin.inverseBindMatrices, sfield + ".inverseBindMatrices",
+                         Use::kInverseBind, TINYGLTF_TYPE_MAT4, &cnt);
+      if (cnt < skin.joints.size())
+        Fail(AccessorField(sfield + ".inverseBindMatrices", skin.inverseBindMatrices) + ": count " +
+             std::to_string(cnt) + ", expected " + std::to_string(skin.joints.size()) +
+             " (one per joint)");
+    }
+    std::vector<glm::dmat4> out;
+    for (size_t j = 0; j < skin.joints.size(); ++j) {
+      const int node = skin.joints[j];
+      if (node < 0 || node >= static_cast<int>(model_.nodes.size()))
+        Fail(sfield + ".joints[" + std::to_string(j) + "] " + std::to_string(node) +
+             ": out of range (" + std::to_string(model_.nodes.size()) + " nodes)");
+      const glm::dmat4 inverse_bind = ibm.empty() ? glm::dmat4(1.0) : glm::make_mat4(&ibm[j * 16]);
+      out.push_back(NodeWorld(node) * inverse_bind);
+    }
+    return out;
+  }
+
+  // World matrix of any node (also one outside the scene, e.g. a joint).
+  glm::dmat4 NodeWorld(int index) {
+    if (node_world_.empty()) {
+      std::vector<int> parent(model_.nodes.size(), -1);
+      for (size_t i = 0; i < model_.nodes.size(); ++i)
+        for (int c : model_.nodes[i].children)
+          if (c >= 0 && c < static_cast<int>(parent.size())) parent[c] = static_cast<int>(i);
+      node_world_.resize(model_.nodes.size());
+      for (size_t i = 0; i < model_.nodes.size(); ++i) {
+        glm::dmat4 m = LocalMatrix(model_.nodes[i], static_cast<int>(i));
+        size_t depth = 0;
+        for (int p = parent[i]; p >= 0; p = parent[p]) {
+          if (++depth > model_.nodes.size())
+            Fail("nodes[" + std::to_string(i) + "]: its parents form a cycle");
+          m = LocalMatrix(model_.nodes[p], p) * m;
+        }
+        node_world_[i] = m;
+      }
+    }
+    return node_world_[index];
+  }
+
+  void AddMesh(int node_index, int mesh_index, const glm::dmat4& world, int skin) {
     const tinygltf::Mesh& mesh = model_.meshes[mesh_index];
     const std::string mfield = "meshes[" + std::to_string(mesh_index) + "]";
     size_t target_count = mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size();
@@ -856,19 +1220,162 @@ class Loader {
       }
       coeff[k] = it->second;
     }
+    const std::vector<glm::dmat4> joints =
+        skin >= 0 ? JointMatrices(skin) : std::vector<glm::dmat4>();
     for (size_t p = 0; p < mesh.primitives.size(); ++p)
-      AddPrimitive(node_index, mesh_index, static_cast<int>(p), world, coeff);
+      AddPrimitive(node_index, mesh_index, static_cast<int>(p), world, skin, joints, coeff);
+  }
+
+  const json* PrimitiveJson(int mesh_index, int prim_index) const {
+    const json* meshes = Find(doc_, "meshes");
+    if (!meshes || !meshes->is_array() || mesh_index >= static_cast<int>(meshes->size()))
+      return nullptr;
+    const json* prims = Find((*meshes)[mesh_index], "primitives");
+    if (!prims || !prims->is_array() || prim_index >= static_cast<int>(prims->size()))
+      return nullptr;
+    return &(*prims)[prim_index];
+  }
+
+  // KHR_draco_mesh_compression on one primitive: decodes the Draco mesh and
+  // makes its attributes the values of the accessors the primitive names for
+  // them (the spec: loaders ignore those accessors' bufferView and use the
+  // decoded data; the accessors' type, componentType, normalized and count
+  // must match it). Returns the decoded triangle indices.
+  std::vector<uint32_t> DecodeDraco(const tinygltf::Primitive& prim, const json& ext,
+                                    const std::string& pfield) {
+    const std::string field = pfield + ".extensions.KHR_draco_mesh_compression";
+    const json* view = Find(ext, "bufferView");
+    if (!view || !view->is_number_integer()) Fail(field + ".bufferView: missing or not an integer");
+    const json* attrs = Find(ext, "attributes");
+    if (!attrs || !attrs->is_object()) Fail(field + ".attributes: missing or not an object");
+    std::map<int, std::string> names;
+    for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+      if (!it.value().is_number_integer() || it.value().get<long long>() < 0)
+        Fail(field + ".attributes." + it.key() + " " + it.value().dump() +
+             ": not a non-negative integer");
+      if (!prim.attributes.count(it.key()))
+        Fail(field + ".attributes." + it.key() +
+             ": not among the primitive's attributes (the spec requires a subset)");
+      names[it.value().get<int>()] = it.key();
+    }
+    const unsigned char* data;
+    size_t size;
+    ViewBytes(view->get<int>(), field + ".bufferView", &data, &size);
+    const DracoPrimitive decoded = DecodeDracoPrimitive(data, size, names, path_ + ": " + field);
+    for (const auto& [id, name] : names) {
+      const int acc = prim.attributes.at(name);
+      const std::string where = AccessorField(pfield + ".attributes." + name, acc);
+      if (acc < 0 || acc >= static_cast<int>(model_.accessors.size()))
+        Fail(where + ": accessor index out of range");
+      const tinygltf::Accessor& a = model_.accessors[acc];
+      const DracoAttribute& da = decoded.attributes.at(id);
+      if (da.components != TypeComponents(a.type))
+        Fail(where + ": type " + TypeName(a.type) + ", but Draco attribute " + std::to_string(id) +
+             " has " + std::to_string(da.components) + " components");
+      if (a.count != decoded.point_count)
+        Fail(where + ": count " + std::to_string(a.count) + ", but the Draco mesh has " +
+             std::to_string(decoded.point_count) + " points");
+      std::vector<double> values = da.values;
+      if (a.normalized && da.is_integer)
+        for (double& v : values) v = NormalizedValue(v, a.componentType);
+      for (size_t i = 0; i < values.size(); ++i)
+        if (!std::isfinite(values[i]))
+          Fail(where + ": Draco element " + std::to_string(i / da.components) + " is not finite");
+      draco_accessors_[acc] = std::move(values);
+    }
+    if (prim.indices >= 0) {
+      if (prim.indices >= static_cast<int>(model_.accessors.size()))
+        Fail(pfield + ".indices: accessor index out of range");
+      const size_t count = model_.accessors[prim.indices].count;
+      if (count != decoded.indices.size())
+        Fail(AccessorField(pfield + ".indices", prim.indices) + ": count " + std::to_string(count) +
+             ", but the Draco mesh has " + std::to_string(decoded.indices.size()) + " indices");
+      draco_accessors_[prim.indices] =
+          std::vector<double>(decoded.indices.begin(), decoded.indices.end());
+    }
+    return decoded.indices;
+  }
+
+  // Per-vertex skinning matrices sum_k w_k * joints[j_k] over every
+  // JOINTS_n/WEIGHTS_n set (weights renormalised to sum 1).
+  std::vector<glm::dmat4> SkinMatrices(const tinygltf::Primitive& prim, const std::string& pfield,
+                                       int skin, const std::vector<glm::dmat4>& joints, size_t n) {
+    std::vector<glm::dmat4> m(n, glm::dmat4(0.0));
+    std::vector<double> sum(n, 0.0);
+    for (int set = 0;; ++set) {
+      const std::string jn = "JOINTS_" + std::to_string(set), wn = "WEIGHTS_" + std::to_string(set);
+      auto ji = prim.attributes.find(jn), wi = prim.attributes.find(wn);
+      if (ji == prim.attributes.end() && wi == prim.attributes.end()) {
+        if (set == 0)
+          Fail(pfield + ".attributes: the node has skins[" + std::to_string(skin) +
+               "] but the primitive has no JOINTS_0/WEIGHTS_0");
+        break;
+      }
+      if (ji == prim.attributes.end() || wi == prim.attributes.end())
+        Fail(pfield + ".attributes." + (ji == prim.attributes.end() ? jn : wn) + ": missing (" +
+             (ji == prim.attributes.end() ? wn : jn) + " is present)");
+      size_t jc, wc;
+      const std::vector<double> jv = ReadAccessor(ji->second, pfield + ".attributes." + jn,
+                                                  Use::kJoints, TINYGLTF_TYPE_VEC4, &jc);
+      const std::vector<double> wv = ReadAccessor(wi->second, pfield + ".attributes." + wn,
+                                                  Use::kWeights, TINYGLTF_TYPE_VEC4, &wc);
+      if (jc != n || wc != n)
+        Fail(AccessorField(pfield + ".attributes." + (jc != n ? jn : wn),
+                           jc != n ? ji->second : wi->second) +
+             ": count " + std::to_string(jc != n ? jc : wc) + ", expected " + std::to_string(n) +
+             " (POSITION count)");
+      for (size_t v = 0; v < n; ++v) {
+        for (int k = 0; k < 4; ++k) {
+          const double w = wv[v * 4 + k];
+          if (w == 0.0) continue;
+          if (w < 0.0)
+            Fail(AccessorField(pfield + ".attributes." + wn, wi->second) + ": vertex " +
+                 std::to_string(v) + " weight " + std::to_string(w) + " is negative");
+          const double j = jv[v * 4 + k];
+          if (j >= static_cast<double>(joints.size()))
+            Fail(AccessorField(pfield + ".attributes." + jn, ji->second) + ": vertex " +
+                 std::to_string(v) + " joint " + std::to_string(static_cast<long long>(j)) +
+                 " out of range (skins[" + std::to_string(skin) + "] has " +
+                 std::to_string(joints.size()) + " joints)");
+          m[v] += w * joints[static_cast<size_t>(j)];
+          sum[v] += w;
+        }
+      }
+    }
+    for (size_t v = 0; v < n; ++v) {
+      if (!(sum[v] > 0.0))
+        Fail(pfield + ".attributes.WEIGHTS_0: vertex " + std::to_string(v) +
+             " has no non-zero weight (glTF requires weights summing to 1)");
+      m[v] /= sum[v];
+    }
+    return m;
   }
 
   void AddPrimitive(int node_index, int mesh_index, int prim_index, const glm::dmat4& world,
+                    int skin, const std::vector<glm::dmat4>& joints,
                     const std::vector<int>& coeff) {
     const tinygltf::Primitive& prim = model_.meshes[mesh_index].primitives[prim_index];
     const std::string pfield =
         "meshes[" + std::to_string(mesh_index) + "].primitives[" + std::to_string(prim_index) + "]";
-    if (prim.mode != TINYGLTF_MODE_TRIANGLES)
+    draco_accessors_.clear();
+    std::vector<uint32_t> draco_indices;
+    bool draco = false;
+    if (const json* pj = PrimitiveJson(mesh_index, prim_index)) {
+      const json* ext = Find(*pj, "extensions");
+      if (const json* dr = ext ? Find(*ext, "KHR_draco_mesh_compression") : nullptr) {
+        // Draco decodes TRIANGLE_STRIP primitives to triangles (spec:
+        // "Restrictions on geometry type").
+        if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP)
+          Fail(pfield + ".mode " + std::to_string(prim.mode) + " (" + ModeName(prim.mode) +
+               "): KHR_draco_mesh_compression allows TRIANGLES (4) or TRIANGLE_STRIP (5)");
+        draco_indices = DecodeDraco(prim, *dr, pfield);
+        draco = true;
+      }
+    }
+    if (!draco && prim.mode != TINYGLTF_MODE_TRIANGLES)
       Fail(pfield + ".mode " + std::to_string(prim.mode) + " (" + ModeName(prim.mode) +
            "): only TRIANGLES (4) is supported");
-    auto attr = [&](const char* name) -> int {
+    auto attr = [&](const std::string& name) -> int {
       auto it = prim.attributes.find(name);
       return it == prim.attributes.end() ? -1 : it->second;
     };
@@ -886,16 +1393,36 @@ class Loader {
         Fail(AccessorField(pfield + ".attributes.NORMAL", attr("NORMAL")) + ": count " +
              std::to_string(cnt) + ", expected " + std::to_string(n) + " (POSITION count)");
     }
-    if (attr("TEXCOORD_0") >= 0) {
+    if (prim.material >= static_cast<int>(model_.materials.size()))
+      Fail(pfield + ".material " + std::to_string(prim.material) + " out of range (" +
+           std::to_string(model_.materials.size()) + " materials)");
+    // The UV set the base-colour texture samples, with its KHR_texture_transform.
+    const UvSet uvset = prim.material >= 0 ? material_uv_[prim.material] : UvSet();
+    const std::string uv_name = "TEXCOORD_" + std::to_string(uvset.tex_coord);
+    if (attr(uv_name) >= 0) {
       size_t cnt;
-      uv = ReadAccessor(attr("TEXCOORD_0"), pfield + ".attributes.TEXCOORD_0", Use::kTexcoord,
+      uv = ReadAccessor(attr(uv_name), pfield + ".attributes." + uv_name, Use::kTexcoord,
                         TINYGLTF_TYPE_VEC2, &cnt);
       if (cnt != n)
-        Fail(AccessorField(pfield + ".attributes.TEXCOORD_0", attr("TEXCOORD_0")) + ": count " +
+        Fail(AccessorField(pfield + ".attributes." + uv_name, attr(uv_name)) + ": count " +
              std::to_string(cnt) + ", expected " + std::to_string(n) + " (POSITION count)");
+    } else if (uvset.tex_coord != 0) {
+      Fail(pfield + ".attributes." + uv_name + ": missing (materials[" +
+           std::to_string(prim.material) + "] samples its base-colour texture with texCoord " +
+           std::to_string(uvset.tex_coord) + ")");
     }
     std::vector<uint32_t> idx;
-    if (prim.indices >= 0) {
+    if (draco) {
+      idx = std::move(draco_indices);
+      if (idx.size() % 3 != 0)
+        Fail(pfield + ".extensions.KHR_draco_mesh_compression: " + std::to_string(idx.size()) +
+             " indices, not a multiple of 3");
+      for (size_t i = 0; i < idx.size(); ++i)
+        if (idx[i] >= n)
+          Fail(pfield + ".extensions.KHR_draco_mesh_compression: index " + std::to_string(i) +
+               " = " + std::to_string(idx[i]) + " out of range (" + std::to_string(n) +
+               " vertices)");
+    } else if (prim.indices >= 0) {
       size_t cnt;
       const std::vector<double> raw = ReadAccessor(prim.indices, pfield + ".indices", Use::kIndices,
                                                    TINYGLTF_TYPE_SCALAR, &cnt);
@@ -920,31 +1447,55 @@ class Loader {
     const size_t base = avatar_.positions.size();
     if (base + n > 0xFFFFFFF0ull) Fail(pfield + ": merged vertex count exceeds 32-bit indices");
 
-    const glm::dmat3 linear(world);
-    const glm::dmat3 normal_m = glm::transpose(glm::inverse(linear));
-    const bool flipped = glm::determinant(linear) < 0.0;
+    // Vertex transforms. Unskinned: the node's world matrix. Skinned (glTF
+    // 2.0 section 3.7.3): the node's own transform is ignored and each vertex
+    // gets sum_k w_k * world(joint_k) * inverseBind_k, i.e. the mesh is placed
+    // in the pose the file's nodes describe (its rest pose; animations are not
+    // read). Morph deltas are applied before skinning (section 3.7.2.2), so
+    // they take the same matrix's linear part.
+    const std::vector<glm::dmat4> skinned =
+        skin >= 0 ? SkinMatrices(prim, pfield, skin, joints, n) : std::vector<glm::dmat4>();
+    auto matrix = [&](size_t v) -> const glm::dmat4& {
+      return skinned.empty() ? world : skinned[v];
+    };
+    std::vector<glm::dmat3> normal_ms;  // per vertex when skinned
+    const glm::dmat3 world_normal_m = glm::transpose(glm::inverse(glm::dmat3(world)));
+    size_t negative = 0;
+    if (skinned.empty()) {
+      negative = glm::determinant(glm::dmat3(world)) < 0.0 ? n : 0;
+    } else {
+      normal_ms.resize(n);
+      for (size_t v = 0; v < n; ++v) {
+        const glm::dmat3 l(skinned[v]);
+        normal_ms[v] = glm::transpose(glm::inverse(l));
+        negative += glm::determinant(l) < 0.0 ? 1 : 0;
+      }
+    }
+    auto normal_m = [&](size_t v) -> const glm::dmat3& {
+      return normal_ms.empty() ? world_normal_m : normal_ms[v];
+    };
+    // glTF: a negative-determinant transform reverses the winding (for a
+    // skinned primitive, when most vertices' matrices are mirrored).
+    const bool flipped = n > 0 && 2 * negative > n;
 
     for (size_t v = 0; v < n; ++v) {
-      const glm::dvec4 w = world * glm::dvec4(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2], 1.0);
+      const glm::dvec4 w = matrix(v) * glm::dvec4(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2], 1.0);
       avatar_.positions.emplace_back(w.x, w.y, w.z);
-      avatar_.uvs.push_back(
-          uv.empty() ? glm::vec2(0.0f)
-                     : glm::vec2(static_cast<float>(uv[v * 2]), static_cast<float>(uv[v * 2 + 1])));
+      if (uv.empty()) {
+        avatar_.uvs.emplace_back(0.0f);
+      } else {
+        const glm::dvec2 t = uvset.transform.Apply(glm::dvec2(uv[v * 2], uv[v * 2 + 1]));
+        avatar_.uvs.emplace_back(static_cast<float>(t.x), static_cast<float>(t.y));
+      }
     }
     const uint32_t material =
-        prim.material >= 0 && prim.material < static_cast<int>(model_.materials.size())
-            ? static_cast<uint32_t>(prim.material)
-            : DefaultMaterial();
-    if (prim.material >= static_cast<int>(model_.materials.size()))
-      Fail(pfield + ".material " + std::to_string(prim.material) + " out of range (" +
-           std::to_string(model_.materials.size()) + " materials)");
+        prim.material >= 0 ? static_cast<uint32_t>(prim.material) : DefaultMaterial();
     PrimitiveRange range;
     range.first_triangle = static_cast<uint32_t>(avatar_.indices.size() / 3);
     range.triangle_count = static_cast<uint32_t>(idx.size() / 3);
     range.flipped = flipped;
     for (size_t t = 0; t < idx.size(); t += 3) {
-      // glTF: a negative-determinant transform reverses the winding; keep the
-      // merged mesh counter-clockwise-front.
+      // Keep the merged mesh counter-clockwise-front.
       avatar_.indices.push_back(static_cast<uint32_t>(base + idx[t]));
       avatar_.indices.push_back(static_cast<uint32_t>(base + idx[t + (flipped ? 2 : 1)]));
       avatar_.indices.push_back(static_cast<uint32_t>(base + idx[t + (flipped ? 1 : 2)]));
@@ -970,7 +1521,7 @@ class Loader {
     for (size_t v = 0; v < n; ++v) {
       glm::dvec3 out(0.0);
       if (!nrm.empty()) {
-        out = normal_m * glm::dvec3(nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]);
+        out = normal_m(v) * glm::dvec3(nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]);
         normal_scale[v] = glm::length(out);
       }
       if (nrm.empty() || !(normal_scale[v] > 0.0)) {
@@ -1002,9 +1553,10 @@ class Loader {
       for (size_t v = 0; v < n; ++v) {
         glm::vec3 d_pos(0.0f), d_nrm(0.0f);
         if (!dp.empty())
-          d_pos = glm::vec3(linear * glm::dvec3(dp[v * 3], dp[v * 3 + 1], dp[v * 3 + 2]));
+          d_pos = glm::vec3(glm::dmat3(matrix(v)) *
+                            glm::dvec3(dp[v * 3], dp[v * 3 + 1], dp[v * 3 + 2]));
         if (!dn.empty())
-          d_nrm = glm::vec3(normal_m * glm::dvec3(dn[v * 3], dn[v * 3 + 1], dn[v * 3 + 2]) /
+          d_nrm = glm::vec3(normal_m(v) * glm::dvec3(dn[v * 3], dn[v * 3 + 1], dn[v * 3 + 2]) /
                             normal_scale[v]);
         if (d_pos == glm::vec3(0.0f) && d_nrm == glm::vec3(0.0f)) continue;
         tb.vertices.push_back(static_cast<uint32_t>(base + v));
@@ -1013,6 +1565,7 @@ class Loader {
         tb.any_normal = tb.any_normal || d_nrm != glm::vec3(0.0f);
       }
     }
+    draco_accessors_.clear();
   }
 
   void FinishTargets() {
@@ -1040,8 +1593,19 @@ class Loader {
     }
     if (const json* lms = Find(*ae, "landmarks")) {
       if (!lms->is_array()) Fail(root + ".landmarks: not an array");
-      for (size_t i = 0; i < lms->size(); ++i)
-        avatar_.landmarks.push_back(ParseLandmark((*lms)[i], i));
+      const std::string& generator = model_.asset.generator;
+      if (generator.rfind("gltfpack", 0) == 0 && !lms->empty()) {
+        // gltfpack reorders (and may merge) triangles and nodes, so the
+        // anchors' node/primitive/triangle indices name other triangles.
+        Warn(root + ".landmarks: " + std::to_string(lms->size()) +
+             " anchors dropped: asset.generator '" + generator +
+             "' reorders triangles, so their triangle indices are no longer valid (anchor this "
+             "mesh again, e.g. with a landmark sidecar)");
+      } else {
+        for (size_t i = 0; i < lms->size(); ++i)
+          avatar_.landmarks.push_back(ParseLandmark((*lms)[i], i));
+        CheckAnchorPositions(*lms);
+      }
     }
     if (const json* tb = Find(*ae, "textureBasis"); tb && options_.load_texture_basis) {
       const std::string field = root + ".textureBasis";
@@ -1057,6 +1621,38 @@ class Loader {
              std::to_string(avatar_.textures.size()) + " textures)");
       avatar_.texture_basis =
           ReadTextureBasis(dir_ + UrlDecode(uri->get<std::string>()), avatar_, texture);
+    }
+  }
+
+  // A landmark may carry `position`: its neutral world point in metres when
+  // the anchors were made. If any anchor now lands more than 0.5 mm from it
+  // (far beyond 14-bit quantization of a head, ~0.04 mm) the mesh was changed
+  // under the anchors (e.g. triangles reordered by a tool) and all anchors are
+  // dropped with a warning rather than kept wrong.
+  void CheckAnchorPositions(const json& lms) {
+    const double kTolerance = 5e-4;
+    for (size_t i = 0; i < lms.size() && i < avatar_.landmarks.size(); ++i) {
+      const json* p = Find(lms[i], "position");
+      if (!p) continue;
+      const std::string field = "extras.avatar_eval.landmarks[" + std::to_string(i) + "].position";
+      if (!p->is_array() || p->size() != 3 || !(*p)[0].is_number() || !(*p)[1].is_number() ||
+          !(*p)[2].is_number())
+        Fail(field + " " + p->dump() + ": expected an array of 3 numbers");
+      const glm::dvec3 want((*p)[0].get<double>(), (*p)[1].get<double>(), (*p)[2].get<double>());
+      const LandmarkAnchor& a = avatar_.landmarks[i];
+      glm::dvec3 got(0.0);
+      for (int k = 0; k < 3; ++k)
+        got += static_cast<double>(a.barycentric[k]) *
+               glm::dvec3(avatar_.positions[avatar_.indices[a.triangle * 3 + k]]);
+      const double d = glm::length(got - want);
+      if (d > kTolerance) {
+        Warn(field + ": the anchor lies " + std::to_string(d * 1000.0) +
+             " mm from it (more than 0.5 mm): the mesh changed under the anchors (reordered "
+             "triangles?); all " +
+             std::to_string(avatar_.landmarks.size()) + " anchors dropped");
+        avatar_.landmarks.clear();
+        return;
+      }
     }
   }
 
@@ -1112,6 +1708,13 @@ class Loader {
   std::unordered_map<std::string, int> coefficient_of_;
   std::vector<TargetBuild> builds_;
   std::map<std::pair<int, int>, PrimitiveRange> ranges_;
+  std::vector<glm::dmat4> node_world_;                       // NodeWorld's cache
+  std::vector<UvSet> material_uv_;                           // by material
+  std::set<int> fallback_buffers_;                           // EXT_meshopt_compression, no data
+  std::map<int, std::vector<unsigned char>> decoded_views_;  // by bufferView
+  // KHR_draco_mesh_compression: the current primitive's decoded accessors
+  // (values already normalized as the accessor says), by accessor index.
+  std::map<int, std::vector<double>> draco_accessors_;
 };
 
 }  // namespace

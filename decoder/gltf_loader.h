@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "decoder/avatar.h"
 
@@ -12,6 +13,10 @@ struct LoadOptions {
   bool load_texture_basis = true;
   // Read images; when false, materials keep their factors and textures are empty.
   bool load_images = true;
+  // Where warnings go (one line each, "<gltf path>: <field>: <problem>"):
+  // extensions that are only used and change what is drawn, dropped landmark
+  // anchors. Null: each is printed to stderr as "warning: <line>".
+  std::vector<std::string>* warnings = nullptr;
 };
 
 // Loads any glTF 2.0 file with morph targets (see decoder/README.md for what is

@@ -16,6 +16,7 @@ PACKAGES=(
   espeak-ng libespeak-ng-dev
   ffmpeg
   libzip-dev python3-numpy
+  libmeshoptimizer-dev libdraco-dev gltfpack draco
 )
 
 missing=()
