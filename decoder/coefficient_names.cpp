@@ -42,8 +42,8 @@ CoefficientMapping MapCoefficientNames(const std::vector<std::string>& file_name
     const std::string key = CoefficientNameKey(name);
     const auto [it, fresh] = file_key_column.emplace(key, static_cast<int>(j));
     if (!fresh)
-      throw InputError(context + ": column " + std::to_string(j) + " '" + name +
-                       "': same name as column " + std::to_string(it->second) + " '" +
+      throw InputError(context + ": name " + std::to_string(j) + " '" + name +
+                       "' duplicates name " + std::to_string(it->second) + " '" +
                        file_names[it->second] +
                        "' (names match case-insensitively, Left/Right = _L/_R)");
     int target = -1;
@@ -51,7 +51,7 @@ CoefficientMapping MapCoefficientNames(const std::vector<std::string>& file_name
       target = e->second;
     } else if (auto k = by_key.find(key); k != by_key.end()) {
       if (k->second.size() > 1)
-        throw InputError(context + ": column " + std::to_string(j) + " '" + name +
+        throw InputError(context + ": name " + std::to_string(j) + " '" + name +
                          "': matches avatar coefficients '" + avatar_names[k->second[0]] +
                          "' and '" + avatar_names[k->second[1]] + "'; rename one of them");
       target = k->second[0];
@@ -61,9 +61,9 @@ CoefficientMapping MapCoefficientNames(const std::vector<std::string>& file_name
       continue;
     }
     if (m.column_of[target] >= 0)
-      throw InputError(context + ": column " + std::to_string(j) + " '" + name +
+      throw InputError(context + ": name " + std::to_string(j) + " '" + name +
                        "': avatar coefficient '" + avatar_names[target] +
-                       "' already comes from column " + std::to_string(m.column_of[target]) + " '" +
+                       "' already comes from name " + std::to_string(m.column_of[target]) + " '" +
                        file_names[m.column_of[target]] + "'");
     m.column_of[target] = static_cast<int>(j);
     m.file_name[target] = name;

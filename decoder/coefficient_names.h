@@ -17,7 +17,8 @@ std::string CoefficientNameKey(const std::string& name);
 
 // Where each avatar coefficient's values come from in a named file.
 struct CoefficientMapping {
-  // Per avatar coefficient (avatar order): the file column, or -1 when the
+  // Per avatar coefficient (avatar order): the index of the file's name (the
+  // file's named columns, counted from 0, not counting a CSV Timecode), or -1 when the
   // file has no such column (the coefficient is then 0 in every frame).
   std::vector<int> column_of;
   std::vector<std::string> unknown;  // file columns the avatar lacks, in file order
@@ -29,7 +30,8 @@ struct CoefficientMapping {
 // Maps `file_names` (the file's columns) onto `avatar_names`. An exact
 // (case-sensitive) match wins over a key match. Two file columns with the
 // same key, or a file column that matches two avatar coefficients by key
-// only, throw ae::Error(kInput) naming `context`, both columns and names.
+// only, throw ae::Error(kInput) naming `context`, both names and their
+// indices ("name 17 'EyeBlink_L' duplicates name 0 'EyeBlinkLeft'").
 // Unknown and missing names are not errors here (see CoefficientMapping).
 CoefficientMapping MapCoefficientNames(const std::vector<std::string>& file_names,
                                        const std::vector<std::string>& avatar_names,

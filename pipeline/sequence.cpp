@@ -137,7 +137,7 @@ std::string DescribeSequenceMapping(const std::string& path, const Avatar& avata
     char line[200];
     const int j = s.mapping.column_of[c];
     if (j >= 0)
-      std::snprintf(line, sizeof(line), "  %3d  %-22s <- column %d '%s'", c,
+      std::snprintf(line, sizeof(line), "  %3d  %-22s <- name %d '%s'", c,
                     avatar.coefficient_names[c].c_str(), j, s.mapping.file_name[c].c_str());
     else
       std::snprintf(line, sizeof(line), "  %3d  %-22s missing: 0 in every frame", c,

@@ -6,3 +6,8 @@ ae_add_test(NAME gltf_loader_test SOURCES gltf_loader_test.cpp
 ae_add_test(NAME texture_basis_test SOURCES texture_basis_test.cpp
   LIBS ae_decoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO
   LABEL fast)
+# Coefficient files (NumPy / Python written at test time), names, resampling.
+ae_add_test(NAME coefficient_file_test SOURCES coefficient_file_test.cpp LIBS ae_decoder LABEL fast)
+ae_add_test(NAME coefficient_names_test SOURCES coefficient_names_test.cpp LIBS ae_decoder
+  LABEL fast)
+ae_add_test(NAME resample_test SOURCES resample_test.cpp LIBS ae_decoder LABEL fast)
