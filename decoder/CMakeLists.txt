@@ -6,12 +6,19 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 # KHR_draco_mesh_compression (Debian libdraco-dev) for the glTF loader.
 find_package(meshoptimizer REQUIRED)
 find_package(draco REQUIRED)
+# Debian's libdraco (shared and static) carries its own copy of tinygltf, a
+# different version whose symbols would replace libtinygltf's in our
+# binaries. So Draco lives in a small shared library of ours that links
+# libdraco.a with its symbols hidden (--exclude-libs): it exports only our
+# own symbols (ae::DecodeDracoPrimitive).
+add_library(ae_draco SHARED gltf_draco.cpp)
+target_link_libraries(ae_draco PRIVATE ae_root ae_warnings draco::draco_static)
+target_link_options(ae_draco PRIVATE "LINKER:--exclude-libs,ALL")
 
 add_library(ae_decoder
   avatar.cpp
   gltf_loader.cpp
   gltf_meshopt.cpp
-  gltf_draco.cpp
   texture_transform.cpp
   texture_basis.cpp
   decoder.cpp
@@ -25,4 +32,4 @@ target_link_libraries(ae_decoder
   PUBLIC ae_root glm::glm
   PRIVATE ae_warnings TinyGLTF::TinyGLTF OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
           PkgConfig::LIBZIP
-          meshoptimizer::meshoptimizer draco::draco)
+          meshoptimizer::meshoptimizer ae_draco)

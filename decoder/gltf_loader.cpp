@@ -562,7 +562,7 @@ class Loader {
     gltf.SetImageLoader(&KeepImageBytes, &load_images);
     std::string err, warn;
     const std::string base = dir_.empty() ? "." : dir_.substr(0, dir_.size() - 1);
-    if (!fallback_buffers_.empty()) ReplaceFallbackBuffers();
+    PatchForTinyGltf();
     bool ok;
     if (binary_) {
       ok = gltf.LoadBinaryFromMemory(&model_, &err, &warn,
@@ -577,18 +577,48 @@ class Loader {
     bytes_.shrink_to_fit();
   }
 
-  // tinygltf needs data for every buffer: a meshopt fallback buffer becomes a
-  // 4-byte data uri in the JSON it parses (nothing reads it: ViewBytes serves
-  // its bufferViews from the decoded data).
-  void ReplaceFallbackBuffers() {
+  // Works around what tinygltf 2.7 refuses in valid files, in the JSON it
+  // parses (doc_ keeps the original):
+  //  - a meshopt fallback buffer has no data: it becomes a 4-byte data uri
+  //    (nothing reads it: ViewBytes serves its bufferViews decoded);
+  //  - a Draco primitive's indices accessor has no bufferView (the spec says
+  //    so), which tinygltf rejects: it gets the Draco data's bufferView (never
+  //    read: DecodeDraco supplies the values).
+  // Returns false when nothing needed patching.
+  bool PatchForTinyGltf() {
     json patched = doc_;
-    for (int i : fallback_buffers_)
+    bool changed = false;
+    for (int i : fallback_buffers_) {
       patched["buffers"][i] =
           json{{"byteLength", 4}, {"uri", "data:application/octet-stream;base64,AAAAAA=="}};
+      changed = true;
+    }
+    json* accessors = patched.contains("accessors") ? &patched["accessors"] : nullptr;
+    const json* meshes = Find(doc_, "meshes");
+    for (size_t m = 0;
+         accessors && accessors->is_array() && meshes && meshes->is_array() && m < meshes->size();
+         ++m) {
+      const json* prims = Find((*meshes)[m], "primitives");
+      for (size_t p = 0; prims && prims->is_array() && p < prims->size(); ++p) {
+        const json& prim = (*prims)[p];
+        const json* ext = Find(prim, "extensions");
+        const json* dr = ext ? Find(*ext, "KHR_draco_mesh_compression") : nullptr;
+        const json* view = dr ? Find(*dr, "bufferView") : nullptr;
+        const json* ind = Find(prim, "indices");
+        if (!view || !view->is_number_integer() || !ind || !ind->is_number_integer()) continue;
+        const size_t a = ind->get<size_t>();
+        if (a < accessors->size() && (*accessors)[a].is_object() &&
+            !(*accessors)[a].contains("bufferView")) {
+          (*accessors)[a]["bufferView"] = *view;
+          changed = true;
+        }
+      }
+    }
+    if (!changed) return false;
     const std::string text = patched.dump();
     if (!binary_) {
       bytes_ = text;
-      return;
+      return true;
     }
     // GLB 2.0: 12-byte header, JSON chunk padded with spaces to 4 bytes, then
     // the original BIN chunk (if any) as is.
@@ -608,6 +638,7 @@ class Loader {
     put32(12, static_cast<uint32_t>(chunk.size()));
     put32(16, 0x4E4F534Au);
     bytes_ = out + chunk + rest;
+    return true;
   }
 
   // EXT_meshopt_compression: decodes every compressed bufferView once, before

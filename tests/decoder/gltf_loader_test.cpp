@@ -546,7 +546,7 @@ TEST(LoaderErrors, TargetNamesOfTheWrongLength) {
 }
 
 TEST(LoaderErrors, UnsupportedRequiredExtension) {
-  for (const std::string ext : {"EXT_meshopt_compression", "KHR_draco_mesh_compression"}) {
+  for (const std::string ext : {"EXT_mesh_gpu_instancing", "KHR_materials_clearcoat"}) {
     GltfBuilder b = OneQuad();
     b.model().extensionsUsed = {ext};
     b.model().extensionsRequired = {ext};

@@ -16,3 +16,12 @@ if(AE_BUILD_BENCHMARKS)
   add_executable(render_benchmark render_benchmark.cpp)
   target_link_libraries(render_benchmark PRIVATE ae_render ae_warnings benchmark::benchmark)
 endif()
+# The Draco variant is written with libdraco's encoder, from a shared library
+# that hides libdraco.a's symbols (its bundled tinygltf must not replace
+# libtinygltf's; see decoder/CMakeLists.txt).
+find_package(draco REQUIRED)
+add_library(ae_test_draco_writer SHARED draco_writer.cpp)
+target_link_libraries(ae_test_draco_writer PRIVATE ae_root ae_warnings draco::draco_static)
+target_link_options(ae_test_draco_writer PRIVATE "LINKER:--exclude-libs,ALL")
+ae_add_test(NAME render_gltf_variants_test SOURCES gltf_variants_test.cpp
+  LIBS ae_render ae_decoder ae_test_draco_writer nlohmann_json::nlohmann_json LABEL slow)
