@@ -11,3 +11,7 @@ ae_add_test(NAME coefficient_file_test SOURCES coefficient_file_test.cpp LIBS ae
 ae_add_test(NAME coefficient_names_test SOURCES coefficient_names_test.cpp LIBS ae_decoder
   LABEL fast)
 ae_add_test(NAME resample_test SOURCES resample_test.cpp LIBS ae_decoder LABEL fast)
+find_package(meshoptimizer REQUIRED)
+ae_add_test(NAME gltf_extensions_test SOURCES gltf_extensions_test.cpp
+  LIBS ae_decoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer
+  LABEL fast)
