@@ -43,29 +43,32 @@ std::string Num(double v) {
 // "frame 3, column 7 ('jawOpen')" for messages.
 std::string Where(size_t frame, size_t column, const std::vector<std::string>& names) {
   std::string s = "frame " + std::to_string(frame) + ", column " + std::to_string(column);
-  if (column < names.size()) s += " ('" + names[column] + "')";
+  if (column < names.size()) s += " (" + names[column] + ")";
   return s;
 }
 
-void CheckFinite(const NamedSequence& s, const std::string& context) {
+// `names`: the file's, else CoefficientFileOptions::positional_names.
+void CheckFinite(const NamedSequence& s, const std::string& context,
+                 const std::vector<std::string>& positional) {
+  const std::vector<std::string>& names = s.names.empty() ? positional : s.names;
   for (size_t t = 0; t < s.frames; ++t)
     for (size_t c = 0; c < s.columns; ++c) {
       const float v = s.data[t * s.columns + c];
       if (!std::isfinite(v))
-        throw InputError(context + ": " + Where(t, c, s.names) + ": value " + Num(v) +
+        throw InputError(context + ": " + Where(t, c, names) + ": value " + Num(v) +
                          " is not finite");
     }
 }
 
 // ---- .npy -----------------------------------------------------------------
 
-NamedSequence ReadNpySequence(const std::string& path) {
+NamedSequence ReadNpySequence(const std::string& path, const CoefficientFileOptions& o) {
   const NpyArray a = ReadCoefficientSequence(path);
   NamedSequence s;
   s.frames = a.rows();
   s.columns = a.cols();
   s.data = a.data;
-  CheckFinite(s, path);
+  CheckFinite(s, path, o.positional_names);
   return s;
 }
 
@@ -75,7 +78,7 @@ struct ZipCloser {
   void operator()(zip_t* z) const { zip_discard(z); }
 };
 
-NamedSequence ReadNpzSequence(const std::string& path) {
+NamedSequence ReadNpzSequence(const std::string& path, const CoefficientFileOptions& o) {
   int err = 0;
   std::unique_ptr<zip_t, ZipCloser> z(zip_open(path.c_str(), ZIP_RDONLY, &err));
   if (!z) {
@@ -166,7 +169,7 @@ NamedSequence ReadNpzSequence(const std::string& path) {
                        (f.data.empty() ? "" : " (first " + Num(f.data[0]) + ")"));
     s.fps = f.data[0];
   }
-  CheckFinite(s, wctx);
+  CheckFinite(s, wctx, o.positional_names);
   return s;
 }
 
@@ -449,9 +452,9 @@ NamedSequence ReadCoefficientFile(const std::string& path, const CoefficientFile
   const std::string format = CoefficientFormatOf(path, o.format);
   NamedSequence s;
   if (format == "npy")
-    s = ReadNpySequence(path);
+    s = ReadNpySequence(path, o);
   else if (format == "npz")
-    s = ReadNpzSequence(path);
+    s = ReadNpzSequence(path, o);
   else if (format == "json")
     s = ReadJsonSequence(path);
   else

@@ -40,6 +40,9 @@ namespace ae {
 struct CoefficientFileOptions {
   std::string format;       // "npy", "npz", "csv", "json"; empty = by extension
   double timecode_fps = 0;  // CSV timecode rate R (Hz); 0 = inferred (see above)
+  // Names of the columns of a file without names (.npy), for error messages
+  // ("frame 3, column 1 (mouthClose)"); usually the avatar's.
+  std::vector<std::string> positional_names;
 };
 
 // A coefficient sequence as a file holds it: named columns (or positional),

@@ -46,6 +46,7 @@ AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
   CoefficientFileOptions fo;
   fo.format = o.format;
   fo.timecode_fps = o.timecode_fps;
+  fo.positional_names = avatar.coefficient_names;
   NamedSequence file = ReadCoefficientFile(path, fo);
   AvatarSequence s;
   s.path = path;

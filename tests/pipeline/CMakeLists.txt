@@ -60,3 +60,10 @@ set_tests_properties(batch_test PROPERTIES LABELS slow TIMEOUT 1500)
 ae_add_test(NAME score_cli_test SOURCES score_cli_test.cpp LIBS ae_pipeline)
 target_compile_definitions(score_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(score_cli_test avatar-eval avatars demo_sequences)
+
+# Coefficient files with names and rates through the binary (NumPy / Python
+# written files): mappings, the same motion in every format, errors.
+ae_add_test(NAME coefficient_files_test SOURCES coefficient_files_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+target_compile_definitions(coefficient_files_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(coefficient_files_test avatar-eval avatars)

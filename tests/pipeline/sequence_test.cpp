@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "decoder/error.h"
@@ -79,6 +80,70 @@ TEST(Sequence, ParsesSettingsAndRejectsBadOnes) {
       EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
     }
   }
+}
+
+// A JSON export as a tool writes it (text, not our writer): names in another
+// order and spelling, one the avatar lacks, one avatar coefficient missing.
+std::string WriteText(const std::string& name, const std::string& text) {
+  fs::create_directories(AE_TEST_TMP_DIR);
+  const std::string path = (fs::path(AE_TEST_TMP_DIR) / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kExport =
+    "{\"exportFps\": 50, \"numPoses\": 3, \"numFrames\": 3,"
+    " \"facsNames\": [\"EyeBlink_L\", \"HeadYaw\", \"JawOpen\"],"
+    " \"weightMat\": [[1, 9, 0], [0.5, 9, 0.25], [0, 9, 1]]}";
+
+TEST(Sequence, NamedColumnsMapOntoTheAvatar) {
+  const std::string p = WriteText("named.json", kExport);
+  try {
+    LoadAvatarSequence(p, ThreeCoefficientAvatar(), {});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find("1 columns that avatar test.gltf does not have: HeadYaw"),
+              std::string::npos)
+        << e.what();
+  }
+  SequenceOptions o;
+  o.ignore_unknown = true;
+  const AvatarSequence s = LoadAvatarSequence(p, ThreeCoefficientAvatar(), o);
+  EXPECT_TRUE(s.named);
+  EXPECT_TRUE(s.fps_from_file);
+  EXPECT_EQ(s.fps, 50.0);
+  // Avatar order: jawOpen, mouthClose (missing: 0), eyeBlinkLeft.
+  EXPECT_EQ(s.seq.data, (std::vector<float>{0, 0, 1, 0.25f, 0, 0.5f, 1, 0, 0}));
+  EXPECT_EQ(s.Warning(), p + ": 1 avatar coefficients not in the file are 0 (mouthClose); ignored "
+                             "1 columns the avatar lacks (HeadYaw)");
+}
+
+TEST(Sequence, ResamplesToTheScoringRate) {
+  SequenceOptions o;
+  o.ignore_unknown = true;
+  AvatarSequence s = LoadAvatarSequence(WriteText("r.json", kExport), ThreeCoefficientAvatar(), o);
+  EXPECT_FALSE(ResampleSequence(&s, 50));  // already at 50 Hz
+  EXPECT_EQ(s.seq.rows(), 3u);
+  EXPECT_TRUE(ResampleSequence(&s, 100));
+  EXPECT_EQ(s.resampled_from, 50.0);
+  ASSERT_EQ(s.seq.rows(), 6u);  // 3 frames at 50 Hz = 60 ms = 6 frames at 100 Hz
+  // jawOpen: 0, 0.25, 1 at 0, 20, 40 ms -> 0, 0.125, 0.25, 0.625, 1, 1 (held).
+  const float expected[] = {0, 0.125f, 0.25f, 0.625f, 1, 1};
+  for (size_t k = 0; k < 6; ++k) EXPECT_EQ(s.seq.data[k * 3], expected[k]) << k;
+}
+
+TEST(Sequence, FileWithoutRateUsesTheOption) {
+  const std::string p = WriteSeq("rate.npy", {2, 3}, {0, 1, 0.5f, 0.25f, 0, 1});
+  SequenceOptions o;
+  o.fps = 30;
+  const AvatarSequence s = LoadAvatarSequence(p, ThreeCoefficientAvatar(), o);
+  EXPECT_FALSE(s.fps_from_file);
+  EXPECT_FALSE(s.named);
+  EXPECT_EQ(s.fps, 30.0);
+  EXPECT_EQ(s.Warning(), "");
+  o.fps = 0;
+  EXPECT_THROW(LoadAvatarSequence(p, ThreeCoefficientAvatar(), o), Error);
 }
 
 }  // namespace
