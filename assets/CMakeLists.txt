@@ -29,6 +29,41 @@ target_link_libraries(ae_avatar_generator
 add_executable(ae_make_avatars generator/main.cpp)
 target_link_libraries(ae_make_avatars PRIVATE ae_avatar_generator ae_warnings)
 
+# Every generated file that tests and baselines depend on is checked against
+# its SHA-256 in assets/generated.sha256 (verify_generated.cmake): a machine
+# that generates other bytes stops here with one line per file.
+set(AE_ASSET_HASHES ${CMAKE_CURRENT_SOURCE_DIR}/generated.sha256)
+set(AE_VERIFY_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/verify_generated.cmake)
+set_property(GLOBAL PROPERTY AE_HASH_UPDATE_COMMANDS "")
+
+# ae_generated_target(TARGET GROUP FILE...): TARGET (part of ALL) is done when
+# the FILEs (absolute paths under AE_ASSET_BUILD_DIR/GROUP, made by a custom
+# command of this folder) exist and match the committed hashes;
+# TARGET_generated only makes them (the update_asset_hashes target uses it).
+function(ae_generated_target target group)
+  set(rel "")
+  foreach(f ${ARGN})
+    file(RELATIVE_PATH r ${AE_ASSET_BUILD_DIR} ${f})
+    list(APPEND rel ${r})
+  endforeach()
+  string(JOIN "|" joined ${rel})
+  set(stamp ${AE_ASSET_BUILD_DIR}/.verified/${group}.stamp)
+  add_custom_target(${target}_generated DEPENDS ${ARGN})
+  add_custom_command(
+    OUTPUT ${stamp}
+    COMMAND ${CMAKE_COMMAND} -DROOT=${AE_ASSET_BUILD_DIR} -DHASHES=${AE_ASSET_HASHES}
+            -DGROUP=${group} -DFILES=${joined} -DSTAMP=${stamp} -P ${AE_VERIFY_SCRIPT}
+    DEPENDS ${ARGN} ${AE_ASSET_HASHES} ${AE_VERIFY_SCRIPT}
+    COMMENT "Checking the generated ${group} against assets/generated.sha256"
+    VERBATIM)
+  add_custom_target(${target} ALL DEPENDS ${stamp})
+  add_dependencies(${target} ${target}_generated)
+  set_property(GLOBAL APPEND PROPERTY AE_HASH_UPDATE_COMMANDS
+    COMMAND ${CMAKE_COMMAND} -DROOT=${AE_ASSET_BUILD_DIR} -DHASHES=${AE_ASSET_HASHES}
+            -DGROUP=${group} -DFILES=${joined} -DUPDATE=ON -P ${AE_VERIFY_SCRIPT})
+  set_property(GLOBAL APPEND PROPERTY AE_HASH_UPDATE_TARGETS ${target}_generated)
+endfunction()
+
 # Generate at build time; re-runs only when the generator changes.
 set(AE_AVATAR_NAMES amara kenji lukas)
 set(AE_AVATAR_OUTPUTS ${AE_ASSET_BUILD_DIR}/avatars/landmark_scheme.json)
@@ -43,7 +78,7 @@ add_custom_command(
   DEPENDS ae_make_avatars
   COMMENT "Generating the built-in avatars (amara, kenji, lukas)"
   VERBATIM)
-add_custom_target(avatars ALL DEPENDS ${AE_AVATAR_OUTPUTS})
+ae_generated_target(avatars avatars ${AE_AVATAR_OUTPUTS})
 
 # Demo sequences (assets/demo).
 add_subdirectory(demo)
@@ -62,4 +97,13 @@ foreach(f ${AE_LANDMARK_MODEL_FILES})
     COMMENT "Installing landmark model ${f}")
   list(APPEND AE_LANDMARK_MODEL_OUTPUTS ${AE_ASSET_BUILD_DIR}/landmarks/${f})
 endforeach()
-add_custom_target(landmark_model ALL DEPENDS ${AE_LANDMARK_MODEL_OUTPUTS})
+ae_generated_target(landmark_model landmarks ${AE_LANDMARK_MODEL_OUTPUTS})
+
+# Rewrites assets/generated.sha256 from what this build generates: run it after
+# changing a generator on purpose, and commit the file with the change.
+get_property(update_commands GLOBAL PROPERTY AE_HASH_UPDATE_COMMANDS)
+get_property(update_targets GLOBAL PROPERTY AE_HASH_UPDATE_TARGETS)
+add_custom_target(update_asset_hashes ${update_commands}
+  COMMENT "Rewriting assets/generated.sha256 from the generated files"
+  VERBATIM)
+add_dependencies(update_asset_hashes ${update_targets})

@@ -53,4 +53,4 @@ add_custom_command(
   COMMENT "Generating the demo data (speech, ground truth, degraded predictions, manifest)"
   VERBATIM)
 
-add_custom_target(demo_sequences ALL DEPENDS ${AE_SWEEP} ${AE_DEMO_OUTPUTS})
+ae_generated_target(demo_sequences demo ${AE_SWEEP} ${AE_DEMO_OUTPUTS})

@@ -27,3 +27,16 @@ add_dependencies(demo_data_test demo_sequences)
 ae_add_test(NAME demo_generator_test SOURCES demo_generator_test.cpp LIBS ae_root)
 target_compile_definitions(demo_generator_test PRIVATE AE_DEMO_GENERATOR="$<TARGET_FILE:ae_make_demo>")
 add_dependencies(demo_generator_test ae_make_demo)
+
+# Issue-10 bar: two fresh generations in different folders and environments
+# are byte-identical to each other and to assets/generated.sha256.
+add_test(NAME reproducible_generation_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_generation_test.sh ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/reproducible_generation)
+set_tests_properties(reproducible_generation_test PROPERTIES LABELS slow TIMEOUT 900)
+
+# The build's hash check itself (a changed file gives one clear line).
+add_test(NAME verify_generated_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verify_generated_test.sh ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/tmp/verify_generated)
+set_tests_properties(verify_generated_test PROPERTIES LABELS fast)
