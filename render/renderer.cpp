@@ -27,14 +27,14 @@ constexpr int kBlock = 4;  // 4x4 pixel blocks = one 16-ray packet
 constexpr int kTile = 32;  // image tiles (multiple of kBlock), one TBB task each
 constexpr int kLanes = 16;
 
-// The packet kernel is compiled for AVX-512, AVX2 and baseline x86-64 and
-// picked at load time (GCC function multiversioning); the helpers are forced
-// inline so each clone gets its own vectorised copy. renderer.cpp is built
-// with -ffp-contract=off (render/CMakeLists.txt): no FMA contraction, so every
-// clone computes bit-identical images.
+// The packet kernel is compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2)
+// and baseline x86-64: RenderTileBody and its helpers are forced inline into
+// one wrapper per ISA, so each gets its own vectorised copy, and
+// RenderOptions::kernel picks one (auto = the best the CPU runs).
+// renderer.cpp is built with -ffp-contract=off (render/CMakeLists.txt): no
+// FMA contraction, so every variant computes bit-identical images
+// (renderer_test, KernelVariantsGiveIdenticalImages).
 #define AE_KERNEL_INLINE __attribute__((always_inline)) inline
-#define AE_KERNEL_CLONES \
-  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 
 struct SampleOffset {
   float x, y;  // within the pixel, [0, 1)
@@ -525,8 +525,8 @@ AE_KERNEL_INLINE void StreamCopy(void* dst, const void* src, size_t bytes) {
 constexpr int kLaneX[kLanes] = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
 constexpr int kLaneY[kLanes] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
 
-AE_KERNEL_CLONES void RenderTile(const ShadeContext& ctx, int x_begin, int y_begin, int x_end,
-                                 int y_end) {
+AE_KERNEL_INLINE void RenderTileBody(const ShadeContext& ctx, int x_begin, int y_begin, int x_end,
+                                     int y_end) {
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -658,6 +658,34 @@ AE_KERNEL_CLONES void RenderTile(const ShadeContext& ctx, int x_begin, int y_beg
   _mm_sfence();  // non-temporal stores are visible before the task completes
 }
 
+using TileKernel = void (*)(const ShadeContext&, int, int, int, int);
+
+__attribute__((target("arch=x86-64-v4"))) void RenderTileV4(const ShadeContext& ctx, int x0, int y0,
+                                                            int x1, int y1) {
+  RenderTileBody(ctx, x0, y0, x1, y1);
+}
+__attribute__((target("arch=x86-64-v3"))) void RenderTileV3(const ShadeContext& ctx, int x0, int y0,
+                                                            int x1, int y1) {
+  RenderTileBody(ctx, x0, y0, x1, y1);
+}
+void RenderTileBaseline(const ShadeContext& ctx, int x0, int y0, int x1, int y1) {
+  RenderTileBody(ctx, x0, y0, x1, y1);
+}
+
+TileKernel KernelFor(RenderKernel k) {
+  switch (k) {
+    case RenderKernel::kX86_64_V4:
+      return RenderTileV4;
+    case RenderKernel::kX86_64_V3:
+      return RenderTileV3;
+    case RenderKernel::kBaseline:
+      return RenderTileBaseline;
+    case RenderKernel::kAuto:
+      break;
+  }
+  return KernelFor(BestRenderKernel());
+}
+
 bool Finite(float v) { return std::isfinite(v); }
 
 // Texel offsets are 32-bit in the kernel.
@@ -689,6 +717,13 @@ std::string RenderOptions::Validate() const {
     return "RenderOptions.spp = " + std::to_string(spp) + ": must be 1, 4 or 16";
   if (threads < 0)
     return "RenderOptions.threads = " + std::to_string(threads) + ": must be >= 0 (0 = all)";
+  if (!embree_isa.empty() && embree_isa != "sse2" && embree_isa != "sse4.2" &&
+      embree_isa != "avx" && embree_isa != "avx2" && embree_isa != "avx512")
+    return "RenderOptions.embree_isa = \"" + embree_isa +
+           "\": must be empty, sse2, sse4.2, avx, avx2 or avx512";
+  if (!KernelSupported(kernel))
+    return "RenderOptions.kernel = " + std::string(RenderKernelName(kernel)) +
+           ": this CPU cannot run it (best: " + RenderKernelName(BestRenderKernel()) + ")";
   if (!Finite(ambient) || ambient < 0.0f)
     return "RenderOptions.ambient = " + Num(ambient) + ": must be finite and >= 0";
   if (!Finite(specular) || specular < 0.0f)
@@ -698,6 +733,52 @@ std::string RenderOptions::Validate() const {
       return "RenderOptions.background[" + std::to_string(c) + "] = " + Num(background[c]) +
              ": must be finite";
   return "";
+}
+
+const char* RenderKernelName(RenderKernel k) {
+  switch (k) {
+    case RenderKernel::kAuto:
+      return "auto";
+    case RenderKernel::kBaseline:
+      return "x86-64";
+    case RenderKernel::kX86_64_V3:
+      return "x86-64-v3";
+    case RenderKernel::kX86_64_V4:
+      return "x86-64-v4";
+  }
+  return "?";
+}
+
+bool KernelSupported(RenderKernel k) {
+  __builtin_cpu_init();
+  switch (k) {
+    case RenderKernel::kX86_64_V4:
+      return __builtin_cpu_supports("x86-64-v4");
+    case RenderKernel::kX86_64_V3:
+      return __builtin_cpu_supports("x86-64-v3");
+    case RenderKernel::kAuto:
+    case RenderKernel::kBaseline:
+      return true;
+  }
+  return false;
+}
+
+RenderKernel BestRenderKernel() {
+  for (RenderKernel k : {RenderKernel::kX86_64_V4, RenderKernel::kX86_64_V3})
+    if (KernelSupported(k)) return k;
+  return RenderKernel::kBaseline;
+}
+
+std::string ResolvedEmbreeIsa(const RenderOptions& o) {
+  if (!o.embree_isa.empty()) return o.embree_isa;
+  // Embree's own rule: its best kernel set whose instructions the CPU has
+  // (avx512 = AVX-512 F/CD/DQ/BW/VL, avx2 = AVX2 + FMA + BMI1/2 + LZCNT).
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("x86-64-v4")) return "avx512";
+  if (__builtin_cpu_supports("x86-64-v3")) return "avx2";
+  if (__builtin_cpu_supports("avx")) return "avx";
+  if (__builtin_cpu_supports("sse4.2")) return "sse4.2";
+  return "sse2";
 }
 
 std::vector<glm::vec2> SamplePattern(int spp) {
@@ -741,6 +822,7 @@ struct Renderer::Impl {
 
   const Avatar& avatar;
   RenderOptions options;
+  std::string embree_isa = ResolvedEmbreeIsa(options);
   CameraModel camera;
   tbb::task_arena arena;
   RTCDevice device = nullptr;
@@ -887,7 +969,8 @@ Renderer::Renderer(const Avatar& avatar, const RenderOptions& options) {
   }
   im.shadow_epsilon = std::max(1e-5f * glm::length(hi - lo), 1e-7f);
 
-  im.device = rtcNewDevice(nullptr);
+  const std::string config = "isa=" + ResolvedEmbreeIsa(options);
+  im.device = rtcNewDevice(config.c_str());
   if (!im.device)
     throw InternalError("embree: rtcNewDevice failed: error " +
                         std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))));
@@ -1015,14 +1098,15 @@ void Renderer::Render(const Frame& frame, Image* image) {
 
   const int tiles_x = (o.width + kTile - 1) / kTile;
   const int tiles_y = (o.height + kTile - 1) / kTile;
+  const TileKernel kernel = KernelFor(o.kernel);
   im.arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, tiles_y, 1, 0, tiles_x, 1),
         [&](const tbb::blocked_range2d<int>& r) {
           for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
             for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
-              RenderTile(ctx, tx * kTile, ty * kTile, std::min((tx + 1) * kTile, o.width),
-                         std::min((ty + 1) * kTile, o.height));
+              kernel(ctx, tx * kTile, ty * kTile, std::min((tx + 1) * kTile, o.width),
+                     std::min((ty + 1) * kTile, o.height));
         },
         tbb::simple_partitioner());
   });
@@ -1031,6 +1115,7 @@ void Renderer::Render(const Frame& frame, Image* image) {
 
 const RenderTimings& Renderer::last_timings() const { return impl_->timings; }
 const RenderOptions& Renderer::options() const { return impl_->options; }
+const std::string& Renderer::embree_isa() const { return impl_->embree_isa; }
 const CameraModel& Renderer::camera() const { return impl_->camera; }
 
 std::vector<uint8_t> Renderer::Visible(const std::vector<glm::vec3>& points, float epsilon) const {

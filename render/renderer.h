@@ -33,23 +33,49 @@
 
 namespace ae {
 
+// The packet kernel's instruction set. Every variant computes bit-identical
+// images (the shading code is compiled without FMA contraction); forcing one
+// is for testing that and for benchmarks. Embree's own traversal kernels are
+// chosen by Embree (RenderOptions::embree_isa).
+enum class RenderKernel {
+  kAuto,       // the best this CPU runs
+  kBaseline,   // x86-64 (SSE2)
+  kX86_64_V3,  // AVX2, FMA, BMI2 (x86-64-v3)
+  kX86_64_V4,  // AVX-512 F/BW/CD/DQ/VL (x86-64-v4)
+};
+const char* RenderKernelName(RenderKernel k);  // "auto", "x86-64", "x86-64-v3", "x86-64-v4"
+bool KernelSupported(RenderKernel k);          // can this CPU run it
+RenderKernel BestRenderKernel();               // what kAuto runs here
+
 struct RenderOptions {
   int width = 960;  // the paper's evaluation resolution (section 4)
   int height = 640;
   // Samples per pixel: 1, 4 or 16 on a fixed stratified pattern (1: the pixel
   // centre; 4: a 2x2 grid, 16: a 4x4 grid, each cell with a fixed jitter).
   int spp = 1;
-  int threads = 0;         // 0 = all hardware threads; the image does not depend on it
-  bool shadows = false;    // shadow rays towards every light
-  bool aovs = true;        // fill depth/normal/ids/barycentric
-  float ambient = 0.25f;   // ambient term, times base colour
-  float specular = 0.25f;  // Blinn-Phong specular weight for dielectrics
+  int threads = 0;  // 0 = all hardware threads; the image does not depend on it
+  RenderKernel kernel = RenderKernel::kAuto;  // must be supported by this CPU
+  // Embree's kernel set ("" = the best this CPU runs, as Embree would pick;
+  // else "sse2", "sse4.2", "avx", "avx2" or "avx512"). Unlike ours, Embree's
+  // kernels do not all give the same hits: sse2, sse4.2 and avx agree, avx2
+  // and avx512 each differ from them and from each other in the last bits of
+  // most barycentrics (render_kernel_dispatch_test). Machines of one kind pick
+  // the same one; pin it to compare renders across CPU generations.
+  std::string embree_isa;
+  bool shadows = false;                      // shadow rays towards every light
+  bool aovs = true;                          // fill depth/normal/ids/barycentric
+  float ambient = 0.25f;                     // ambient term, times base colour
+  float specular = 0.25f;                    // Blinn-Phong specular weight for dielectrics
   float background[3] = {0.0f, 0.0f, 0.0f};  // linear RGB
 
   // Empty when valid, else one line naming the field, e.g.
   // "RenderOptions.spp = 3: must be 1, 4 or 16".
   std::string Validate() const;
 };
+
+// The Embree kernel set a renderer with `options` uses: options.embree_isa,
+// or for "" the best this CPU runs.
+std::string ResolvedEmbreeIsa(const RenderOptions& options);
 
 // The fixed sub-pixel sample positions for `spp` (1, 4 or 16) in the order
 // they are traced: offsets in [0, 1)^2 from the pixel's top-left corner
@@ -102,6 +128,7 @@ class Renderer {
 
   const RenderTimings& last_timings() const;
   const RenderOptions& options() const;
+  const std::string& embree_isa() const;  // ResolvedEmbreeIsa(options())
   // The camera rays are generated with (bound to the render size).
   const CameraModel& camera() const;
 

@@ -25,3 +25,8 @@ target_link_libraries(ae_test_draco_writer PRIVATE ae_root ae_warnings draco::dr
 target_link_options(ae_test_draco_writer PRIVATE "LINKER:--exclude-libs,ALL")
 ae_add_test(NAME render_gltf_variants_test SOURCES gltf_variants_test.cpp
   LIBS ae_render ae_decoder ae_test_draco_writer nlohmann_json::nlohmann_json LABEL slow)
+
+# Every CPU-dispatched kernel gives the same bytes (on the default avatar).
+ae_add_test(NAME render_kernel_dispatch_test SOURCES kernel_dispatch_test.cpp
+  LIBS ae_render ae_assets)
+add_dependencies(render_kernel_dispatch_test avatars)

@@ -200,6 +200,64 @@ BENCHMARK(BM_RenderHead)
     ->UseRealTime()
     ->MinTime(2.0);
 
+// The same frame loop per Embree ISA and packet kernel (1 spp, 1 thread, no
+// AOVs): what pinning either costs. Args: embree isa index into kIsas
+// (0 = Embree's choice), kernel index into kKernels (0 = auto).
+const char* const kIsas[] = {"", "sse4.2", "avx", "avx2", "avx512"};
+const RenderKernel kKernels[] = {RenderKernel::kAuto, RenderKernel::kBaseline,
+                                 RenderKernel::kX86_64_V3, RenderKernel::kX86_64_V4};
+
+void BM_RenderHeadIsa(benchmark::State& state) {
+  const Avatar& head = Head();
+  RenderOptions o;
+  o.threads = 1;
+  o.aovs = false;
+  o.embree_isa = kIsas[state.range(0)];
+  o.kernel = kKernels[state.range(1)];
+  if (!o.Validate().empty()) {
+    state.SkipWithError(o.Validate().c_str());
+    return;
+  }
+  Renderer renderer(head, o);
+  const Decoder decoder(head);
+  Frame frame;
+  Image image;
+  std::vector<float> w(kTargets);
+  double bvh = 0, trace = 0;
+  long t = 0;
+  for (auto _ : state) {
+    for (int c = 0; c < kTargets; ++c)
+      w[c] = std::max(0.0f, std::sin(0.05f * float(t) + 0.7f * float(c)));
+    ++t;
+    decoder.Decode(w.data(), w.size(), &frame);
+    renderer.Render(frame, &image);
+    bvh += renderer.last_timings().bvh_update_ms;
+    trace += renderer.last_timings().trace_shade_ms;
+    benchmark::DoNotOptimize(image.rgb.data());
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["bvh_ms"] = bvh / n;
+  state.counters["trace_shade_ms"] = trace / n;
+  state.counters["decode_ms"] = 0.0;
+  state.counters["fps"] = 1000.0 * n / (bvh + trace);
+  state.SetLabel(std::string("embree ") + (o.embree_isa.empty() ? "auto" : o.embree_isa) +
+                 ", kernel " + RenderKernelName(o.kernel));
+}
+
+BENCHMARK(BM_RenderHeadIsa)
+    ->ArgNames({"embree_isa", "kernel"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({3, 0})
+    ->Args({4, 0})
+    ->Args({0, 1})
+    ->Args({0, 2})
+    ->Args({0, 3})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
 // Google Benchmark's console output plus a compact per-configuration table.
 class SummaryReporter : public benchmark::ConsoleReporter {
  public:
