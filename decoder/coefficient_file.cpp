@@ -51,6 +51,8 @@ std::string Where(size_t frame, size_t column, const std::vector<std::string>& n
 void CheckFinite(const NamedSequence& s, const std::string& context,
                  const std::vector<std::string>& positional) {
   const std::vector<std::string>& names = s.names.empty() ? positional : s.names;
+  // A positional file of the wrong width: its caller reports the shape first.
+  if (s.names.empty() && !positional.empty() && positional.size() != s.columns) return;
   for (size_t t = 0; t < s.frames; ++t)
     for (size_t c = 0; c < s.columns; ++c) {
       const float v = s.data[t * s.columns + c];

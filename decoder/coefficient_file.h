@@ -41,7 +41,9 @@ struct CoefficientFileOptions {
   std::string format;       // "npy", "npz", "csv", "json"; empty = by extension
   double timecode_fps = 0;  // CSV timecode rate R (Hz); 0 = inferred (see above)
   // Names of the columns of a file without names (.npy), for error messages
-  // ("frame 3, column 1 (mouthClose)"); usually the avatar's.
+  // ("frame 3, column 1 (mouthClose)"); usually the avatar's. A positional
+  // file with another column count is returned unchecked for its caller to
+  // report the shape (pipeline/sequence.h does, then checks the values).
   std::vector<std::string> positional_names;
 };
 

@@ -115,6 +115,17 @@ bool ResampleSequence(AvatarSequence* s, double fps) {
   return true;
 }
 
+NpyArray LoadScoredSequence(const std::string& path, const Avatar& avatar,
+                            const SequenceInput& input, double score_fps) {
+  SequenceOptions o;
+  o.format = input.format;
+  o.fps = input.fps;
+  o.ignore_unknown = true;
+  AvatarSequence s = LoadAvatarSequence(path, avatar, o);
+  ResampleSequence(&s, score_fps);
+  return std::move(s.seq);
+}
+
 std::string DescribeSequenceMapping(const std::string& path, const Avatar& avatar,
                                     const SequenceOptions& o) {
   SequenceOptions lenient = o;

@@ -12,6 +12,7 @@
 #include "decoder/coefficient_file.h"
 #include "decoder/coefficient_names.h"
 #include "decoder/npy.h"
+#include "metrics/results_io.h"
 
 namespace ae {
 
@@ -55,6 +56,13 @@ NpyArray LoadSequenceFor(const std::string& path, const Avatar& avatar);
 // rate differs from `fps` or its frame times are not exactly i / fps. Sets
 // `resampled_from`, `fps` and clears `times`. Returns whether it resampled.
 bool ResampleSequence(AvatarSequence* s, double fps);
+
+// A scored input again, as results.json recorded it (SequenceInput): read
+// with its format and rate (named columns the avatar lacks ignored, as the
+// score accepted them) and resampled to the scoring rate `score_fps` as
+// `score` did. For `worst-frames`, which re-renders scored frames.
+NpyArray LoadScoredSequence(const std::string& path, const Avatar& avatar,
+                            const SequenceInput& input, double score_fps);
 
 // `avatar-eval info --coeffs FILE`: the file's format, frames and rate, then
 // per avatar coefficient the column it comes from (or "missing: 0"), then the

@@ -199,7 +199,8 @@ WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& o) {
     const std::string pred = LocateSource(src.pred, o.results);
     CheckHash(gt, src.gt_hash, "GT");
     CheckHash(pred, src.pred_hash, "prediction");
-    seqs[c.seq] = {LoadSequenceFor(gt, kit->avatar), LoadSequenceFor(pred, kit->avatar)};
+    seqs[c.seq] = {LoadScoredSequence(gt, kit->avatar, src.gt_input, r.settings.fps),
+                   LoadScoredSequence(pred, kit->avatar, src.pred_input, r.settings.fps)};
     paths[c.seq] = {gt, pred};
     for (const NpyArray* a : {&seqs[c.seq].first, &seqs[c.seq].second})
       if (static_cast<long>(a->rows()) < r.sequences[c.seq].end)
