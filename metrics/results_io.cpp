@@ -71,6 +71,10 @@ json InputJson(const SequenceInput& in) {
   o["mapping"] = in.named ? "names" : "positional";
   o["missing"] = in.missing;
   o["ignored"] = in.ignored;
+  json columns = json::array();
+  for (const auto& [avatar_name, file_name] : in.columns)
+    columns.push_back(json::array({avatar_name, file_name}));
+  o["columns"] = columns;
   return o;
 }
 
@@ -154,6 +158,15 @@ SequenceInput ParseInput(const Reader& r, const json& seq, const std::string& ke
   in.named = mapping == "names";
   in.missing = StringList(r, o, "missing", w);
   in.ignored = StringList(r, o, "ignored", w);
+  const json& columns = r.Field(o, "columns", w);
+  if (!columns.is_array())
+    throw InputError(r.file() + ": " + w + "columns: expected an array of [avatar, file] names");
+  for (const json& c : columns) {
+    if (!c.is_array() || c.size() != 2 || !c[0].is_string() || !c[1].is_string())
+      throw InputError(r.file() + ": " + w + "columns: " + c.dump() +
+                       ": expected [avatar name, file name]");
+    in.columns.emplace_back(c[0].get<std::string>(), c[1].get<std::string>());
+  }
   return in;
 }
 

@@ -21,6 +21,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "metrics/sequence_score.h"
@@ -51,6 +52,8 @@ struct SequenceInput {
   bool named = false;                // columns mapped by name (else avatar order)
   std::vector<std::string> missing;  // avatar coefficients the file lacks (0)
   std::vector<std::string> ignored;  // file columns the avatar lacks (--ignore-unknown)
+  // When named: (avatar coefficient, the file's name for it), avatar order.
+  std::vector<std::pair<std::string, std::string>> columns;
 };
 
 // Where one scored sequence came from.

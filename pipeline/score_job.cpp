@@ -91,7 +91,7 @@ std::string FpsText(double fps) {
   return buf;
 }
 
-SequenceInput InputOf(const AvatarSequence& a) {
+SequenceInput InputOf(const AvatarSequence& a, const std::vector<std::string>& avatar_names) {
   SequenceInput in;
   in.format = a.format;
   in.fps = a.fps;
@@ -99,6 +99,9 @@ SequenceInput InputOf(const AvatarSequence& a) {
   in.named = a.named;
   in.missing = a.mapping.missing;
   in.ignored = a.mapping.unknown;
+  for (size_t c = 0; c < a.mapping.file_name.size(); ++c)
+    if (a.mapping.column_of[c] >= 0)
+      in.columns.emplace_back(avatar_names[c], a.mapping.file_name[c]);
   return in;
 }
 
@@ -138,7 +141,7 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   so.fps = o.gt_fps > 0 ? o.gt_fps : o.fps;
   AvatarSequence gt = LoadAvatarSequence(o.gt, s.avatar, so);
   s.score_fps = o.score_fps > 0 ? o.score_fps : gt.fps;
-  s.gt_input = InputOf(gt);
+  s.gt_input = InputOf(gt, s.avatar.coefficient_names);
   s.gt_input.resampled = ResampleSequence(&gt, s.score_fps);
   if (!gt.Warning().empty()) s.warnings.push_back(gt.Warning());
   s.gt = std::move(gt.seq);
@@ -147,7 +150,7 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
     so.format = o.pred_format;
     so.fps = o.pred_fps > 0 ? o.pred_fps : o.fps;
     AvatarSequence pred = LoadAvatarSequence(o.pred, s.avatar, so);
-    s.pred_input = InputOf(pred);
+    s.pred_input = InputOf(pred, s.avatar.coefficient_names);
     s.pred_input.resampled = ResampleSequence(&pred, s.score_fps);
     if (!pred.Warning().empty()) s.warnings.push_back(pred.Warning());
     s.pred = std::move(pred.seq);

@@ -167,6 +167,8 @@ TEST(CoefficientFilesCli, SameMotionScoresAlikeInEveryFormat) {
   EXPECT_EQ(in["mapping"], "names");
   EXPECT_EQ(in["ignored"].size(), 9u);
   EXPECT_EQ(in["missing"].size(), 0u);
+  ASSERT_EQ(in["columns"].size(), 52u);
+  EXPECT_EQ(in["columns"][16], json::array({"jawRight", "JawRight"}));
   EXPECT_EQ(csv["settings"]["fps"], 100.0);
   EXPECT_EQ(csv["sequences"][0]["gt_input"]["resampling"], "none");
   // `merge` reads and writes the record back unchanged.
