@@ -39,13 +39,14 @@ std::string BuiltinList() {
   return s;
 }
 
-// --coeffs-format, --fps, --timecode-fps and --ignore-unknown of a command
-// that reads one coefficient file.
-void AddSequenceOptions(CLI::App* app, ae::SequenceOptions* o) {
+// --coeffs-format, --timecode-fps, --ignore-unknown (and --fps when the rate
+// matters to the command) of a command that reads one coefficient file.
+void AddSequenceOptions(CLI::App* app, ae::SequenceOptions* o, bool with_fps) {
   app->add_option("--coeffs-format", o->format,
                   "npy, npz, csv or json (default: by the file's extension)");
-  app->add_option("--fps", o->fps, "Frame rate of a file that states none, Hz")
-      ->capture_default_str();
+  if (with_fps)
+    app->add_option("--fps", o->fps, "Frame rate of a file that states none, Hz")
+        ->capture_default_str();
   app->add_option("--timecode-fps", o->timecode_fps,
                   "CSV timecode rate, Hz (default: inferred from the frame field)");
   app->add_flag("--ignore-unknown", o->ignore_unknown,
@@ -67,13 +68,13 @@ int main(int argc, char** argv) {
 
   // render
   ae::RenderJobOptions render;
-  CLI::App* render_cmd =
-      app.add_subcommand("render", "Render a coefficient sequence (or named coefficients)");
+  CLI::App* render_cmd = app.add_subcommand(
+      "render", "Render a coefficient sequence (or named coefficients, or the neutral face)");
   AddAvatarOption(render_cmd, &render.avatar);
   render_cmd->add_option("--coeffs", render.coeffs,
                          "Coefficient file: .npy (T, D), .npz, .csv (Live Link Face) or .json "
                          "(audio-to-face export); without it and --set: the neutral face");
-  AddSequenceOptions(render_cmd, &render.sequence);
+  AddSequenceOptions(render_cmd, &render.sequence, false);
   render_cmd->add_option("--frames", render.frames, "Half-open frame range A:B (default: all)");
   render_cmd->add_option("--set", render.sets,
                          "NAME=VALUE coefficient setting (repeatable); without --coeffs renders "
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
   AddAvatarOption(info_cmd, &info_avatar);
   info_cmd->add_option("--coeffs", info_coeffs,
                        "Coefficient file: print its format, rate and name mapping instead");
-  AddSequenceOptions(info_cmd, &info_sequence);
+  AddSequenceOptions(info_cmd, &info_sequence, true);
 
   // contact-sheet
   ae::ContactSheetOptions sheet;
