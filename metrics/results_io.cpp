@@ -53,6 +53,7 @@ json SettingsJson(const ScoreSettings& s) {
   o["height"] = s.height;
   o["spp"] = s.spp;
   o["shadows"] = s.shadows;
+  o["embree_isa"] = s.embree_isa;
   o["fps"] = s.fps;
   o["closure_threshold_px"] = s.closure_threshold_px;
   o["event_tolerance_frames"] = s.summary.event_tolerance_frames;
@@ -181,6 +182,7 @@ ScoreSettings ParseSettings(const Reader& r, const json& o) {
   s.height = static_cast<int>(r.Integer(o, "height", w));
   s.spp = static_cast<int>(r.Integer(o, "spp", w));
   s.shadows = r.Bool(o, "shadows", w);
+  if (o.contains("embree_isa")) s.embree_isa = r.String(o, "embree_isa", w);
   s.fps = r.Number(o, "fps", w);
   s.closure_threshold_px = r.Number(o, "closure_threshold_px", w);
   s.summary.event_tolerance_frames = r.Integer(o, "event_tolerance_frames", w);

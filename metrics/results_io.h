@@ -37,6 +37,11 @@ struct ScoreSettings {
   std::string scheme;       // landmark scheme name
   int width = 960, height = 640, spp = 1;
   bool shadows = false;
+  // The Embree kernel set the renders were traced with (render/renderer.h
+  // ResolvedEmbreeIsa): sets differ in the last bits of hits, so results
+  // from CPUs that run different sets are not bit-comparable. "" = not
+  // recorded (files written before it was).
+  std::string embree_isa;
   double fps = 100;  // the scoring rate: both sequences' frames are at it
   double closure_threshold_px = 2.0;
   SummaryOptions summary;

@@ -79,6 +79,8 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--set", render.sets,
                          "NAME=VALUE coefficient setting (repeatable); without --coeffs renders "
                          "one frame from these alone");
+  render_cmd->add_option("--embree-isa", render.render.embree_isa,
+                         "Embree kernel set (default: the best this CPU runs)");
   render_cmd->add_option("--spp", render.render.spp, "Samples per pixel: 1, 4 or 16")
       ->capture_default_str();
   render_cmd->add_option("--threads", render.render.threads, "Threads (0 = all cores)")
@@ -223,6 +225,9 @@ int main(int argc, char** argv) {
                       "Ignore named columns the avatar lacks (else an error listing them)");
   score_cmd->add_option("--spp", score.render.spp, "Samples per pixel: 1, 4 or 16")
       ->capture_default_str();
+  score_cmd->add_option("--embree-isa", score.render.embree_isa,
+                        "Embree kernel set: sse2, sse4.2, avx, avx2 or avx512 (default: the best "
+                        "this CPU runs; pin it to compare results across CPU generations)");
   score_cmd->add_option("--threads", score.render.threads, "Frame workers (0 = all cores)")
       ->capture_default_str();
   score_cmd->add_option("--width", score.render.width, "Render width, px")->capture_default_str();

@@ -185,7 +185,8 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
                      " frames " + range + "\n" + "detector " + s.method.id + " " +
                      s.method.model_hash + "\n" + "render " + std::to_string(s.render.width) + "x" +
                      std::to_string(s.render.height) + " spp " + std::to_string(s.render.spp) +
-                     " shadows " + std::to_string(s.render.shadows) + "\n";
+                     " shadows " + std::to_string(s.render.shadows) + " embree " +
+                     ResolvedEmbreeIsa(s.render) + "\n";
   // How the GT was read changes its frames only through the timecode rate and
   // resampling; plain files keep the key they always had.
   if (s.gt_input.format == "csv" || s.gt_input.resampled)
@@ -477,6 +478,7 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   r.settings.height = s.render.height;
   r.settings.spp = s.render.spp;
   r.settings.shadows = s.render.shadows;
+  r.settings.embree_isa = ResolvedEmbreeIsa(s.render);
   r.settings.fps = s.score_fps;
   r.settings.closure_threshold_px = o.closure_threshold_px;
   r.settings.summary = o.summary;

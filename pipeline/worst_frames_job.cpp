@@ -168,6 +168,7 @@ WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& o) {
   ro.height = r.settings.height;
   ro.spp = r.settings.spp;
   ro.shadows = r.settings.shadows;
+  ro.embree_isa = r.settings.embree_isa;  // "" (older results): this CPU's best
   ro.threads = o.threads;
   ro.aovs = false;
   if (std::string p = ro.Validate(); !p.empty()) throw InputError(o.results + ": settings: " + p);
