@@ -69,6 +69,7 @@ json InputJson(const SequenceInput& in) {
   o["fps"] = in.fps;
   o["fps_from"] = in.fps_from_file ? "file" : "option";
   o["resampling"] = in.resampled ? "linear" : "none";
+  if (in.format == "csv") o["timecode_fps"] = in.timecode_fps;
   o["mapping"] = in.named ? "names" : "positional";
   o["missing"] = in.missing;
   o["ignored"] = in.ignored;
@@ -156,6 +157,12 @@ SequenceInput ParseInput(const Reader& r, const json& seq, const std::string& ke
                      "': expected names or positional");
   in.fps_from_file = from == "file";
   in.resampled = resampling == "linear";
+  if (o.contains("timecode_fps")) {
+    in.timecode_fps = r.Number(o, "timecode_fps", w);
+    if (!(in.timecode_fps >= 0) || !std::isfinite(in.timecode_fps))
+      throw InputError(r.file() + ": " + w + "timecode_fps = " + o["timecode_fps"].dump() +
+                       ": must be >= 0 (0 = inferred)");
+  }
   in.named = mapping == "names";
   in.missing = StringList(r, o, "missing", w);
   in.ignored = StringList(r, o, "ignored", w);

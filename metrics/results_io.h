@@ -59,6 +59,10 @@ struct SequenceInput {
   std::vector<std::string> ignored;  // file columns the avatar lacks (--ignore-unknown)
   // When named: (avatar coefficient, the file's name for it), avatar order.
   std::vector<std::pair<std::string, std::string>> columns;
+  // CSV only: the --timecode-fps the file was read with, Hz; 0 = inferred
+  // from its frame field (decoder/coefficient_file.h). Written for CSV inputs
+  // only; absent (older results, other formats) reads as 0.
+  double timecode_fps = 0;
 };
 
 // Where one scored sequence came from.

@@ -12,10 +12,11 @@
 #include <vector>
 
 #include "decoder/atomic_file.h"
+#include "decoder/coefficient_file.h"
 #include "decoder/error.h"
-#include "decoder/npy.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/manifest.h"
+#include "pipeline/sequence.h"
 
 namespace ae {
 namespace {
@@ -65,9 +66,47 @@ std::string ShellWord(const std::string& s, const std::string& what) {
   return q + "'";
 }
 
-long Rows(const std::string& path) {
-  if (!fs::exists(path)) throw IoError(path + ": missing");
-  return static_cast<long>(ReadCoefficientSequence(path).rows());
+std::string Hz(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
+// A coefficient file's frame count and rate as `score` sees them, without
+// the avatar (its names are checked when it is scored).
+struct PlanInput {
+  AvatarSequence seq;  // seq.seq is (T, columns) in the file's order
+  bool resampled = false;
+};
+
+// Reads `path` (any supported format, by extension) at its own rate, else
+// `fallback_fps`.
+PlanInput ReadInput(const std::string& path, double fallback_fps, const std::string& missing) {
+  if (!fs::exists(path)) throw IoError(path + ": missing" + missing);
+  std::string format;
+  try {
+    format = CoefficientFormatOf(path, "");
+  } catch (const Error& e) {
+    throw InputError(e.what());
+  }
+  NamedSequence file = ReadCoefficientFile(path, CoefficientFileOptions{});
+  if (file.frames == 0) throw InputError(path + ": no frames");
+  PlanInput in;
+  in.seq.path = path;
+  in.seq.format = file.format;
+  in.seq.fps_from_file = file.fps > 0;
+  in.seq.fps = in.seq.fps_from_file ? file.fps : fallback_fps;
+  in.seq.times = std::move(file.times);
+  in.seq.seq.shape = {file.frames, file.columns};
+  in.seq.seq.data = std::move(file.data);
+  return in;
+}
+
+// Frames of `in` on the scoring axis k / fps, as ResampleSequence gives them
+// to `score` (pipeline/sequence.h).
+long FramesAt(PlanInput* in, double fps) {
+  in->resampled = ResampleSequence(&in->seq, fps);
+  return static_cast<long>(in->seq.seq.rows());
 }
 
 }  // namespace
@@ -103,7 +142,11 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
   std::string videos_var = "AE_VIDEOS :=";
   for (const ManifestSequence& s : m.sequences) {
     const std::string gt = MakeSafe(Abs(s.gt), "sequence " + s.id + " gt");
-    const long t = Rows(gt);
+    // The scoring rate is the GT's (score has no --score-fps here): its own,
+    // else the sequence's fps.
+    PlanInput gt_in = ReadInput(gt, s.fps, "");
+    const double score_fps = gt_in.seq.fps;
+    const long t = FramesAt(&gt_in, score_fps);
     const FrameRange r =
         (o.frames.empty() ? FrameRange{} : FrameRange::Parse(o.frames)).Resolve(t, gt);
     std::vector<std::pair<long, long>> shards;
@@ -130,14 +173,20 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
       for (size_t k = 0; k < m.models.size(); ++k) {
         const ManifestModel& mm = m.models[k];
         const std::string pred = MakeSafe(Abs(mm.PredictionFor(s)), "model " + mm.name);
-        const long tp = Rows(pred);
+        PlanInput pred_in =
+            ReadInput(pred, mm.fps > 0 ? mm.fps : s.fps, " (nor " + s.id + ".npz, .csv or .json)");
+        const long tp = FramesAt(&pred_in, score_fps);
         if (tp != t)
-          throw InputError(pred + ": " + std::to_string(tp) + " frames, but the GT " + gt +
-                           " has " + std::to_string(t));
+          throw InputError(
+              pred + ": " + std::to_string(tp) + " frames" +
+              (gt_in.resampled || pred_in.resampled ? " at " + Hz(score_fps) + " Hz" : "") +
+              ", but the GT " + gt + " has " + std::to_string(t));
+        char pred_fps[48] = "";
+        if (mm.fps > 0) std::snprintf(pred_fps, sizeof(pred_fps), " --pred-fps %.17g", mm.fps);
         const std::string dir = "$(EVAL)/shards/" + mm.name + "/" + tag;
         mk += dir + "/results.json: " + stamp + " " + pred + "\n";
         mk += "\t$(CLI) score " + avatar + " --gt " + gt + " --pred " + pred + " --frames " +
-              range + " --name " + mm.name + labels + " $(SCORE_FLAGS) --out " + dir +
+              range + " --name " + mm.name + labels + pred_fps + " $(SCORE_FLAGS) --out " + dir +
               " > /dev/null\n\n";
         model_shards[k].push_back(dir + "/results.json");
       }

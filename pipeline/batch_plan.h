@@ -20,8 +20,15 @@ struct BatchPlanResult {
   int sequences = 0, models = 0, shards = 0;
 };
 
-// Checks every GT and prediction file exists and has the same length (the
-// message names the file); the fragment refers to them by absolute path.
+// Checks every GT and prediction file exists (one prediction per model and
+// sequence, any supported format: ManifestModel::PredictionFor) and that
+// both have the same length on the scoring axis, i.e. after `score` puts
+// them on the GT's rate (the file's own, else the sequence's fps; a
+// prediction's own, else the model's fps, else the sequence's) by linear
+// resampling; the message names the file. Score rules pass --fps (the
+// sequence's) and, when the model states one, --pred-fps. The fragment
+// refers to the files relative to the working folder when under it, else by
+// absolute path.
 BatchPlanResult RunBatchPlan(const BatchPlanOptions& options);
 
 }  // namespace ae

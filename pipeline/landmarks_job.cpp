@@ -164,7 +164,8 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     scheme = LoadLandmarkScheme(o.scheme.empty() ? SchemePathForAvatar(path) : o.scheme);
     CheckAvatarAgainstScheme(avatar, scheme);
     make_detector(scheme);
-    const CoefficientFrames frames(avatar, o.coeffs, o.frames, o.sets);
+    const CoefficientFrames frames(avatar, o.coeffs, o.frames, o.sets, o.sequence);
+    result.warning = frames.warning();
     RenderOptions ro = o.render;
     // The detector reads colour only; the oracle's visibility is Renderer::Visible.
     ro.aovs = false;

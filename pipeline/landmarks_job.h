@@ -13,6 +13,7 @@
 #include "landmarks/detector.h"
 #include "landmarks/scheme.h"
 #include "landmarks/shape_model.h"
+#include "pipeline/sequence.h"
 #include "render/renderer.h"
 
 namespace ae {
@@ -28,8 +29,11 @@ std::vector<PartModel> InstalledPartModels(const std::string& model, const Landm
 
 struct LandmarksJobOptions {
   // Source: either a sequence to render...
-  std::string avatar;             // built-in name or .gltf/.glb path; empty = default avatar
-  std::string coeffs;             // (T, D) .npy
+  std::string avatar;  // built-in name or .gltf/.glb path; empty = default avatar
+  // Coefficient file (.npy, .npz, .csv, .json; pipeline/sequence.h),
+  // processed frame by frame at its own rate, as `render` reads it.
+  std::string coeffs;
+  SequenceOptions sequence;       // format, CSV timecode rate, --ignore-unknown for `coeffs`
   std::string frames;             // "A:B" half-open; empty = all
   std::vector<std::string> sets;  // "NAME=VALUE" overrides (or the single frame without coeffs)
   // ...or a folder of PNG/EXR renders, processed in file-name order (image
@@ -59,6 +63,7 @@ struct LandmarksJobResult {
   long found = 0;  // frames with a face (always all for the oracle)
   double seconds = 0;
   std::string prefix;
+  std::string warning;  // AvatarSequence::Warning() of `coeffs`, or ""
 };
 
 // Throws ae::Error; leaves no partial output.

@@ -122,7 +122,10 @@ int main(int argc, char** argv) {
   CLI::App* lmk_cmd =
       app.add_subcommand("landmarks", "Landmarks of a rendered sequence (or of existing renders)");
   AddAvatarOption(lmk_cmd, &lmk.avatar);
-  lmk_cmd->add_option("--coeffs", lmk.coeffs, "(T, D) coefficient sequence, .npy");
+  lmk_cmd->add_option("--coeffs", lmk.coeffs,
+                      "Coefficient file: .npy (T, D), .npz, .csv (Live Link Face) or .json "
+                      "(audio-to-face export), every frame at the file's own rate");
+  AddSequenceOptions(lmk_cmd, &lmk.sequence, false);
   lmk_cmd->add_option("--frames", lmk.frames, "Half-open frame range A:B (default: all)");
   lmk_cmd->add_option("--set", lmk.sets, "NAME=VALUE coefficient setting (repeatable)");
   lmk_cmd->add_option("--images", lmk.images,
@@ -351,17 +354,38 @@ int main(int argc, char** argv) {
   CLI::App* video_cmd = app.add_subcommand(
       "video", "Side-by-side comparison video (GT | predictions) with landmarks and errors, MP4");
   AddAvatarOption(video_cmd, &video.avatar);
-  video_cmd->add_option("--gt", video.gt, "(T, D) GT coefficients, .npy")->required();
-  video_cmd->add_option("--pred", video.preds, "(T, D) prediction, .npy (repeatable)")->required();
+  video_cmd->add_option("--gt", video.gt, "GT coefficients: .npy, .npz, .csv or .json")->required();
+  video_cmd
+      ->add_option("--pred", video.preds,
+                   "Predicted coefficients: .npy, .npz, .csv or .json (repeatable)")
+      ->required();
+  video_cmd->add_option("--gt-format", video.gt_format,
+                        "npy, npz, csv or json (default: by extension)");
+  video_cmd->add_option("--pred-format", video.pred_format,
+                        "npy, npz, csv or json, every --pred (default: by extension)");
   video_cmd->add_option("--label", video.labels,
                         "Panel label per --pred (repeatable; default: the file stem, or its "
                         "folder when the stem is the GT's)");
   video_cmd->add_option("--audio", video.audio, "Audio to mux (cut/padded to the video's span)");
-  video_cmd->add_option("--fps-in", video.fps_in, "Frame rate of the sequences, Hz")
+  video_cmd
+      ->add_option("--fps-in,--fps", video.fps_in,
+                   "Frame rate of a file that states none, Hz (a .npy); CSV timecodes, JSON "
+                   "exportFps and npz fps take precedence")
       ->capture_default_str();
+  video_cmd->add_option("--gt-fps", video.gt_fps,
+                        "GT rate when the file states none (default: --fps-in)");
+  video_cmd->add_option("--pred-fps", video.pred_fps,
+                        "Prediction rate when a file states none (default: --fps-in)");
+  video_cmd->add_option("--score-fps", video.score_fps,
+                        "Input rate R: every sequence is linearly resampled to it (default: the "
+                        "GT's)");
+  video_cmd->add_option("--timecode-fps", video.timecode_fps,
+                        "CSV timecode rate, Hz (default: inferred from the frame field)");
+  video_cmd->add_flag("--ignore-unknown", video.ignore_unknown,
+                      "Ignore named columns the avatar lacks (else an error listing them)");
   video_cmd
       ->add_option("--fps-out", video.fps_out,
-                   "Video frame rate; frame k shows input frame round(k * fps_in / fps_out)")
+                   "Video frame rate; frame k shows input frame round(k * R / fps_out)")
       ->capture_default_str();
   video_cmd->add_option("--frames", video.frames, "Half-open input frame range A:B (default: all)");
   video_cmd->add_option("--detector", video.detector, "oracle or image (OpenCV on the renders)")
@@ -429,6 +453,7 @@ int main(int argc, char** argv) {
     } else if (*lmk_cmd) {
       lmk.refine = !lmk_no_refine;
       const ae::LandmarksJobResult r = ae::RunLandmarksJob(lmk);
+      if (!r.warning.empty()) std::fprintf(stderr, "avatar-eval: warning: %s\n", r.warning.c_str());
       std::fprintf(stderr, "landmarks of %ld frames (face found on %ld) to %s.npy in %.2f s\n",
                    r.frames, r.found, r.prefix.c_str(), r.seconds);
     } else if (*train_cmd) {
@@ -485,6 +510,8 @@ int main(int argc, char** argv) {
       video.overlay = !video_no_overlay;
       video.refine = !video_no_refine;
       const ae::VideoJobResult r = ae::RunVideoJob(video);
+      for (const std::string& w : r.warnings)
+        std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());
       std::fprintf(stderr, "wrote %s (%dx%d, %ld frames, %.2f s%s) in %.1f s\n", r.out.c_str(),
                    r.width, r.height, r.frames, r.duration, r.audio ? ", with audio" : "",
                    r.seconds);

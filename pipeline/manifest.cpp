@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -31,6 +32,23 @@ std::string Resolve(const std::string& dir, const std::string& p) {
 }
 
 }  // namespace
+
+std::string ManifestModel::PredictionFor(const ManifestSequence& s) const {
+  std::vector<std::string> found;
+  for (const char* ext : {"npy", "npz", "csv", "json", "NPY", "NPZ", "CSV", "JSON"}) {
+    const std::string p = predictions + "/" + s.id + "." + ext;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) continue;
+    // A case-insensitive file system finds ID.npy as ID.NPY too: one file.
+    bool same = false;
+    for (const std::string& f : found) same = same || fs::equivalent(f, p, ec);
+    if (!same) found.push_back(p);
+  }
+  if (found.size() > 1)
+    throw InputError("model " + name + ", sequence " + s.id + ": " + found[0] + " and " + found[1] +
+                     " both exist: keep one prediction per sequence");
+  return found.empty() ? predictions + "/" + s.id + ".npy" : found[0];
+}
 
 Manifest ReadManifest(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -101,6 +119,11 @@ Manifest ReadManifest(const std::string& path) {
     if (!names.insert(mm.name).second)
       throw InputError(path + ": " + w + ".name = '" + mm.name + "': used twice");
     mm.predictions = Resolve(dir, str(o, "predictions", w, true));
+    if (o.contains("fps")) {
+      if (!o["fps"].is_number() || !(o["fps"].get<double>() > 0))
+        throw InputError(path + ": " + w + ".fps = " + o["fps"].dump() + ": must be > 0");
+      mm.fps = o["fps"].get<double>();
+    }
     m.models.push_back(mm);
   }
   return m;

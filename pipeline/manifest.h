@@ -5,11 +5,17 @@
 //    "sequences": [{"id": "amara_descriptive", "avatar": "amara", "subject": "amara",
 //                   "task": "descriptive", "gt": "gt/amara_descriptive.npy",
 //                   "audio": "audio/amara_descriptive.wav", "fps": 100}, ...],
-//    "models": [{"name": "copy", "predictions": "predictions/copy"}, ...]}
+//    "models": [{"name": "copy", "predictions": "predictions/copy"},
+//               {"name": "phone", "predictions": "predictions/phone", "fps": 60}, ...]}
 //
 // Relative paths are relative to the manifest's folder. `subject` defaults
-// to `avatar`, `task` to "", `audio` is optional, `fps` defaults to 100. A
-// model's prediction for sequence ID is <predictions>/<ID>.npy. Ids and
+// to `avatar`, `task` to "", `audio` is optional. Coefficient files are any
+// supported format (decoder/coefficient_file.h: .npy, .npz, .csv, .json). A
+// file that states its frame rate (CSV timecodes, JSON exportFps, npz fps)
+// uses it; otherwise a sequence's `fps` (default 100) is its GT's rate, and
+// a model's `fps` (default: the sequence's) the rate of its predictions. A
+// model's prediction for sequence ID is the one file <predictions>/<ID>.<ext>
+// with a supported extension (see ManifestModel::PredictionFor). Ids and
 // model names are unique and made of [A-Za-z0-9_.-] (they become file names).
 #pragma once
 
@@ -28,9 +34,12 @@ struct ManifestSequence {
 struct ManifestModel {
   std::string name;
   std::string predictions;  // folder
-  std::string PredictionFor(const ManifestSequence& s) const {
-    return predictions + "/" + s.id + ".npy";
-  }
+  double fps = 0;           // Hz, rate of a prediction that states none; 0 = the sequence's fps
+  // The prediction for `s`: the existing <predictions>/<id>.<ext> for ext in
+  // npy, npz, csv, json (or their upper case); <predictions>/<id>.npy when
+  // none exists (for the caller to report missing). Two existing candidates
+  // are an ae::Error(kInput) naming both.
+  std::string PredictionFor(const ManifestSequence& s) const;
 };
 
 struct Manifest {

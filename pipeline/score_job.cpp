@@ -142,6 +142,7 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   AvatarSequence gt = LoadAvatarSequence(o.gt, s.avatar, so);
   s.score_fps = o.score_fps > 0 ? o.score_fps : gt.fps;
   s.gt_input = InputOf(gt, s.avatar.coefficient_names);
+  s.gt_input.timecode_fps = gt.format == "csv" ? o.timecode_fps : 0;
   s.gt_input.resampled = ResampleSequence(&gt, s.score_fps);
   if (!gt.Warning().empty()) s.warnings.push_back(gt.Warning());
   s.gt = std::move(gt.seq);
@@ -151,6 +152,7 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
     so.fps = o.pred_fps > 0 ? o.pred_fps : o.fps;
     AvatarSequence pred = LoadAvatarSequence(o.pred, s.avatar, so);
     s.pred_input = InputOf(pred, s.avatar.coefficient_names);
+    s.pred_input.timecode_fps = pred.format == "csv" ? o.timecode_fps : 0;
     s.pred_input.resampled = ResampleSequence(&pred, s.score_fps);
     if (!pred.Warning().empty()) s.warnings.push_back(pred.Warning());
     s.pred = std::move(pred.seq);

@@ -120,6 +120,7 @@ NpyArray LoadScoredSequence(const std::string& path, const Avatar& avatar,
   SequenceOptions o;
   o.format = input.format;
   o.fps = input.fps;
+  o.timecode_fps = input.timecode_fps;
   o.ignore_unknown = true;
   AvatarSequence s = LoadAvatarSequence(path, avatar, o);
   ResampleSequence(&s, score_fps);

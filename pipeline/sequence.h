@@ -58,9 +58,9 @@ NpyArray LoadSequenceFor(const std::string& path, const Avatar& avatar);
 bool ResampleSequence(AvatarSequence* s, double fps);
 
 // A scored input again, as results.json recorded it (SequenceInput): read
-// with its format and rate (named columns the avatar lacks ignored, as the
-// score accepted them) and resampled to the scoring rate `score_fps` as
-// `score` did. For `worst-frames`, which re-renders scored frames.
+// with its format, rate and CSV timecode rate (named columns the avatar
+// lacks ignored, as the score accepted them) and resampled to the scoring
+// rate `score_fps` as `score` did. For `worst-frames`, which re-renders scored frames.
 NpyArray LoadScoredSequence(const std::string& path, const Avatar& avatar,
                             const SequenceInput& input, double score_fps);
 

@@ -321,6 +321,8 @@ struct Setup {
   std::vector<std::string> labels;     // parallel to seqs
   long begin = 0, n = 0;               // input range [begin, begin + n)
   long frames_out = 0;
+  double fps = 100;                   // rate of every sequence after resampling, Hz
+  std::vector<std::string> warnings;  // AvatarSequence::Warning() lines
   RenderOptions render;
 };
 
@@ -375,7 +377,7 @@ struct Worker {
 cv::Scalar SeqColor(int seq) { return seq == 0 ? kText : kPredColors[(seq - 1) % kPredColorCount]; }
 
 long InputOffset(const Setup& s, const VideoJobOptions& o, long k) {
-  const long i = std::lround(static_cast<double>(k) * o.fps_in / o.fps_out);
+  const long i = std::lround(static_cast<double>(k) * s.fps / o.fps_out);
   return std::min(s.n - 1, std::max(0L, i));
 }
 
@@ -412,7 +414,7 @@ void DrawStrip(const Setup& s, const Measures& m, const Layout& l, const VideoJo
 
   const long t = s.begin + i;
   char time[96];
-  std::snprintf(time, sizeof(time), "t = %.2f s, frame %ld", t / o.fps_in, t);
+  std::snprintf(time, sizeof(time), "t = %.2f s, frame %ld", t / s.fps, t);
   DrawText(c, time, right - TextWidth(time, 0.5), y0 + 19, 0.5, kText);
   DrawText(c, "mouth RMSE (px)", 8, y0 + 19, 0.45, kText);
   int lx = 8 + TextWidth("mouth RMSE (px)", 0.45) + 18;
@@ -433,7 +435,7 @@ void DrawStrip(const Setup& s, const Measures& m, const Layout& l, const VideoJo
   cv::line(*c, {left, top}, {left, bottom}, kGrey, 1);
 
   // X: input frames [i - w, i + w] of the range; ticks on whole seconds.
-  const long w = std::max(1L, std::lround(o.window_seconds * o.fps_in));
+  const long w = std::max(1L, std::lround(o.window_seconds * s.fps));
   const double span = static_cast<double>(right - left);
   constexpr int kShift = 4;  // cv::line sub-pixel bits
   auto fx = [&](double j) { return left + (j - (i - w)) / (2.0 * w) * span; };
@@ -444,10 +446,10 @@ void DrawStrip(const Setup& s, const Measures& m, const Layout& l, const VideoJo
     return cv::Point(static_cast<int>(std::lround(x * (1 << kShift))),
                      static_cast<int>(std::lround(y * (1 << kShift))));
   };
-  const long s0 = static_cast<long>(std::ceil((t - w) / o.fps_in));
-  const long s1 = static_cast<long>(std::floor((t + w) / o.fps_in));
+  const long s0 = static_cast<long>(std::ceil((t - w) / s.fps));
+  const long s1 = static_cast<long>(std::floor((t + w) / s.fps));
   for (long sec = s0; sec <= s1; ++sec) {
-    const double j = sec * o.fps_in - s.begin;
+    const double j = sec * s.fps - s.begin;
     const int x = static_cast<int>(std::lround(fx(j)));
     if (x < left || x > right) continue;
     cv::line(*c, {x, bottom}, {x, bottom + 4}, kGrey, 1);
@@ -483,19 +485,35 @@ Setup Load(const VideoJobOptions& o) {
     s.seq_paths.push_back(o.preds[p]);
     s.labels.push_back(o.labels.empty() ? DefaultLabel(o.preds[p], o.gt) : o.labels[p]);
   }
-  for (const std::string& path : s.seq_paths) s.seqs.push_back(LoadSequenceFor(path, s.avatar));
+  // As `score` reads them: each at its own rate (else gt_fps / pred_fps,
+  // else fps_in), all put on the GT's rate (or score_fps).
+  SequenceOptions so;
+  so.timecode_fps = o.timecode_fps;
+  so.ignore_unknown = o.ignore_unknown;
+  bool resampled = false;
+  for (size_t p = 0; p < s.seq_paths.size(); ++p) {
+    so.format = p == 0 ? o.gt_format : o.pred_format;
+    const double fallback = p == 0 ? o.gt_fps : o.pred_fps;
+    so.fps = fallback > 0 ? fallback : o.fps_in;
+    AvatarSequence a = LoadAvatarSequence(s.seq_paths[p], s.avatar, so);
+    if (p == 0) s.fps = o.score_fps > 0 ? o.score_fps : a.fps;
+    resampled = ResampleSequence(&a, s.fps) || resampled;
+    if (!a.Warning().empty()) s.warnings.push_back(a.Warning());
+    s.seqs.push_back(std::move(a.seq));
+  }
   const long t = static_cast<long>(s.seqs[0].rows());
   for (size_t p = 1; p < s.seqs.size(); ++p) {
     const long tp = static_cast<long>(s.seqs[p].rows());
     if (tp != t)
-      throw InputError(s.seq_paths[p] + ": " + std::to_string(tp) + " frames, but the GT " + o.gt +
+      throw InputError(s.seq_paths[p] + ": " + std::to_string(tp) + " frames" +
+                       (resampled ? " at " + Num(s.fps) + " Hz" : "") + ", but the GT " + o.gt +
                        " has " + std::to_string(t) + " (GT and predictions must be equally long)");
   }
   const FrameRange r =
       (o.frames.empty() ? FrameRange{} : FrameRange::Parse(o.frames)).Resolve(t, o.gt);
   s.begin = r.begin;
   s.n = r.size();
-  s.frames_out = std::max(1L, std::lround(static_cast<double>(s.n) * o.fps_out / o.fps_in));
+  s.frames_out = std::max(1L, std::lround(static_cast<double>(s.n) * o.fps_out / s.fps));
 
   s.render.spp = o.spp;
   s.render.threads = 1;  // parallelism is over frames
@@ -624,7 +642,7 @@ std::vector<std::string> FfmpegArgs(const VideoJobOptions& o, const Setup& s, co
                                 "-i",
                                 "pipe:0"};
   if (!o.audio.empty()) {
-    const double start = s.begin / o.fps_in;
+    const double start = s.begin / s.fps;
     if (start > 0) a.insert(a.end(), {"-ss", Fixed(start)});
     a.insert(a.end(), {"-t", Fixed(duration), "-i", o.audio});
   }
@@ -655,6 +673,12 @@ std::string VideoJobOptions::Validate() const {
            std::to_string(preds.size()) + " predictions: give one per --pred or none";
   if (out.empty()) return "--out: the output .mp4 is required";
   if (!(fps_in > 0 && std::isfinite(fps_in))) return "--fps-in = " + Num(fps_in) + ": must be > 0";
+  if (!(gt_fps >= 0 && std::isfinite(gt_fps)))
+    return "--gt-fps = " + Num(gt_fps) + ": must be > 0 (or 0 = --fps-in)";
+  if (!(pred_fps >= 0 && std::isfinite(pred_fps)))
+    return "--pred-fps = " + Num(pred_fps) + ": must be > 0 (or 0 = --fps-in)";
+  if (!(score_fps >= 0 && std::isfinite(score_fps)))
+    return "--score-fps = " + Num(score_fps) + ": must be > 0 (or 0 = the GT's rate)";
   if (!(fps_out > 0 && std::isfinite(fps_out)))
     return "--fps-out = " + Num(fps_out) + ": must be > 0";
   if (detector != "image" && detector != "oracle")
@@ -740,6 +764,8 @@ VideoJobResult RunVideoJob(const VideoJobOptions& o) {
   r.frames = s.frames_out;
   r.input_begin = s.begin;
   r.input_end = s.begin + s.n;
+  r.input_fps = s.fps;
+  r.warnings = s.warnings;
   r.duration = duration;
   r.audio = !o.audio.empty();
   r.panels = l.panels;

@@ -15,13 +15,20 @@
 //     around the current frame (cursor in the middle), one colour per
 //     prediction, with the frame time "t = 12.34 s, frame 1234".
 //
-// Time mapping: input frame i (of the sequences, fps_in) is at i / fps_in
-// seconds. For the range [A, B) of n = B - A input frames, the video has
-// K = max(1, round(n * fps_out / fps_in)) frames at fps_out (duration
+// Inputs are read as `score` reads them (pipeline/sequence.h): .npy, .npz,
+// .csv, .json, named columns mapped onto the avatar. A file that states its
+// rate (CSV timecodes, JSON exportFps, npz fps) uses it; otherwise gt_fps /
+// pred_fps, where 0 means fps_in (so a .npy is at fps_in, as before). Every
+// sequence is then linearly resampled (decoder/resample.h) to the input rate
+// R = score_fps, or the GT's rate when 0; a file already at R is used as is.
+//
+// Time mapping: input frame i (of the sequences, at R) is at i / R seconds.
+// For the range [A, B) of n = B - A input frames, the video has
+// K = max(1, round(n * fps_out / R)) frames at fps_out (duration
 // K / fps_out s), and output frame k shows input frame
-// A + min(n - 1, round(k * fps_in / fps_out)). The audio, when given, is
-// taken from A / fps_in seconds on, cut or padded with silence to exactly
-// the video's duration.
+// A + min(n - 1, round(k * R / fps_out)). The audio, when given, is taken
+// from A / R seconds on, cut or padded with silence to exactly the video's
+// duration.
 //
 // Landmarks (and so the badges and the strip) are computed for every input
 // frame first (the oracle needs no pixels; the image detector renders each
@@ -43,15 +50,20 @@ constexpr int kVideoBandHeight = 32;    // label band above the panels, px
 constexpr int kVideoStripHeight = 160;  // error strip below the panels, px
 
 struct VideoJobOptions {
-  std::string avatar;              // built-in name or .gltf/.glb path; empty = default
-  std::string gt;                  // (T, D) GT coefficients, .npy
-  std::vector<std::string> preds;  // (T, D) predictions, .npy; at least one
+  std::string avatar;                  // built-in name or .gltf/.glb path; empty = default
+  std::string gt;                      // GT coefficients: .npy, .npz, .csv or .json
+  std::vector<std::string> preds;      // predictions, same formats; at least one
+  std::string gt_format, pred_format;  // npy, npz, csv, json; empty = by extension
   // Panel labels of the predictions, one per prediction; empty = defaults:
   // the file stem, or its folder's name when the stem equals the GT's (the
   // demo layout predictions/MODEL/SEQ.npy).
   std::vector<std::string> labels;
   std::string audio;                // optional audio file (any ffmpeg input, e.g. .wav)
-  double fps_in = 100;              // frame rate of the sequences, Hz
+  double fps_in = 100;              // Hz, the rate of a file that states none (--fps-in, --fps)
+  double gt_fps = 0, pred_fps = 0;  // Hz, per side, for a file that states none; 0 = fps_in
+  double score_fps = 0;             // Hz, the common input rate R; 0 = the GT's rate
+  double timecode_fps = 0;          // CSV timecode rate, Hz; 0 = inferred
+  bool ignore_unknown = false;      // named columns the avatar lacks: ignored, else an error
   double fps_out = 50;              // frame rate of the video, Hz
   std::string frames;               // "A:B" half-open range of input frames; empty = all
   std::string detector = "oracle";  // "oracle" or "image"
@@ -81,6 +93,8 @@ struct VideoJobResult {
   int width = 0, height = 0;            // video size, px (even)
   long frames = 0;                      // K, video frames written
   long input_begin = 0, input_end = 0;  // the input range [A, B)
+  double input_fps = 0;                 // R, the rate of the input frames, Hz
+  std::vector<std::string> warnings;    // missing / ignored names of the inputs, one line each
   double duration = 0;                  // K / fps_out, seconds
   bool audio = false;
   // Where each panel's render is: [0] = GT, then the predictions in order.

@@ -67,3 +67,10 @@ ae_add_test(NAME coefficient_files_test SOURCES coefficient_files_test.cpp
   LIBS ae_pipeline nlohmann_json::nlohmann_json)
 target_compile_definitions(coefficient_files_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(coefficient_files_test avatar-eval avatars)
+
+# Users' own files through `landmarks`, `video`, `worst-frames` and a batch
+# manifest (NumPy / Python written files; Makefile.eval on a short window).
+ae_add_test(NAME user_files_cli_test SOURCES user_files_cli_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+target_compile_definitions(user_files_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(user_files_cli_test avatar-eval avatars)
