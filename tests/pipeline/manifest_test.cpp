@@ -85,6 +85,40 @@ std::string OneSequence(const std::string& dir, const std::string& sequence) {
 
 // ---------------------------------------------------------------- ReadManifest
 
+TEST(ReadManifest, PredictionIsTheOneFileOfAnySupportedFormat) {
+  const std::string dir = test::FreshTmpDir("manifest_formats");
+  const std::string path = WriteManifest(dir, std::string("{") + kHead + ", " + kSequences + R"(,
+    "models": [{"name": "copy", "predictions": "pred/copy", "fps": 60},
+               {"name": "other", "predictions": "pred/other"}]})");
+  const Manifest m = ReadManifest(path);
+  EXPECT_EQ(m.models[0].fps, 60.0);
+  EXPECT_EQ(m.models[1].fps, 0.0);  // the sequence's
+  const ManifestSequence& a = m.sequences[0];
+  const std::string copy = dir + "/pred/copy/";
+  EXPECT_EQ(m.models[0].PredictionFor(a), copy + "a.npy");  // none yet: the .npy name
+  WriteText(copy + "a.csv", "x\n");
+  WriteText(copy + "a.txt", "x\n");  // not a coefficient format
+  WriteText(copy + "b.npy", "x\n");  // another id
+  EXPECT_EQ(m.models[0].PredictionFor(a), copy + "a.csv");
+  fs::remove(copy + "a.csv");
+  WriteText(copy + "a.JSON", "x\n");
+  EXPECT_EQ(m.models[0].PredictionFor(a), copy + "a.JSON");
+  WriteText(copy + "a.npz", "x\n");
+  ExpectError([&] { m.models[0].PredictionFor(a); }, Error::Kind::kInput,
+              {"model copy", "sequence a", copy + "a.npz and " + copy + "a.JSON both exist"});
+
+  for (const char* bad : {"0", "-1", "\"60\""}) {
+    const std::string b =
+        WriteManifest(dir,
+                      std::string("{") + kHead + ", " + kSequences +
+                          R"(, "models": [{"name": "c", "predictions": "p", "fps": )" + bad + "}]}",
+                      "bad.json");
+    ExpectError(
+        [&] { ReadManifest(b); }, Error::Kind::kInput,
+        {b, std::string("models[0].fps = ") + (bad[0] == '"' ? "\"60\"" : bad), "must be > 0"});
+  }
+}
+
 TEST(ReadManifest, ResolvesRelativePathsAgainstTheManifestFolder) {
   const std::string dir = test::FreshTmpDir("manifest_good");
   const std::string path = WriteManifest(dir, std::string("{") + kHead + R"(,
