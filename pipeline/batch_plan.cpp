@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -81,7 +82,8 @@ struct PlanInput {
 
 // Reads `path` (any supported format, by extension) at its own rate, else
 // `fallback_fps`.
-PlanInput ReadInput(const std::string& path, double fallback_fps, const std::string& missing) {
+PlanInput ReadInput(const std::string& path, double fallback_fps, double timecode_fps,
+                    const std::string& missing) {
   if (!fs::exists(path)) throw IoError(path + ": missing" + missing);
   std::string format;
   try {
@@ -89,7 +91,9 @@ PlanInput ReadInput(const std::string& path, double fallback_fps, const std::str
   } catch (const Error& e) {
     throw InputError(e.what());
   }
-  NamedSequence file = ReadCoefficientFile(path, CoefficientFileOptions{});
+  CoefficientFileOptions fo;
+  fo.timecode_fps = timecode_fps;
+  NamedSequence file = ReadCoefficientFile(path, fo);
   if (file.frames == 0) throw InputError(path + ": no frames");
   PlanInput in;
   in.seq.path = path;
@@ -116,6 +120,8 @@ std::string BatchPlanOptions::Validate() const {
   if (out.empty()) return "--out: required";
   if (shard_frames < 0)
     return "--shard-frames = " + std::to_string(shard_frames) + ": must be >= 0";
+  if (!(timecode_fps >= 0) || !std::isfinite(timecode_fps))
+    return "--timecode-fps = " + Hz(timecode_fps) + ": must be > 0 (or 0 = infer)";
   return "";
 }
 
@@ -144,7 +150,7 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     const std::string gt = MakeSafe(Abs(s.gt), "sequence " + s.id + " gt");
     // The scoring rate is the GT's (score has no --score-fps here): its own,
     // else the sequence's fps.
-    PlanInput gt_in = ReadInput(gt, s.fps, "");
+    PlanInput gt_in = ReadInput(gt, s.fps, o.timecode_fps, "");
     const double score_fps = gt_in.seq.fps;
     const long t = FramesAt(&gt_in, score_fps);
     const FrameRange r =
@@ -156,12 +162,14 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     const std::string avatar =
         "--avatar " + ShellWord(MakeSafe(s.avatar, "sequence " + s.id + " avatar"),
                                 "sequence " + s.id + " avatar");
-    char fps[32];
+    char fps[32], timecode[48] = "";
+    if (o.timecode_fps > 0)
+      std::snprintf(timecode, sizeof(timecode), " --timecode-fps %.17g", o.timecode_fps);
     std::snprintf(fps, sizeof(fps), "%.17g", s.fps);
     const std::string labels =
         " --id " + s.id + " --subject " + ShellWord(s.subject, "sequence " + s.id + " subject") +
         (s.task.empty() ? "" : " --task " + ShellWord(s.task, "sequence " + s.id + " task")) +
-        " --fps " + fps;
+        " --fps " + fps + timecode;
     for (const auto& [b, e] : shards) {
       const std::string range = std::to_string(b) + ":" + std::to_string(e);
       const std::string tag = s.id + "." + std::to_string(b) + "-" + std::to_string(e);
@@ -173,8 +181,8 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
       for (size_t k = 0; k < m.models.size(); ++k) {
         const ManifestModel& mm = m.models[k];
         const std::string pred = MakeSafe(Abs(mm.PredictionFor(s)), "model " + mm.name);
-        PlanInput pred_in =
-            ReadInput(pred, mm.fps > 0 ? mm.fps : s.fps, " (nor " + s.id + ".npz, .csv or .json)");
+        PlanInput pred_in = ReadInput(pred, mm.fps > 0 ? mm.fps : s.fps, o.timecode_fps,
+                                      " (nor " + s.id + ".npz, .csv or .json)");
         const long tp = FramesAt(&pred_in, score_fps);
         if (tp != t)
           throw InputError(
@@ -202,7 +210,7 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     mk += "\t@mkdir -p $(@D)\n";
     mk += "\t$(CLI) video " + avatar + " --gt " + gt + preds +
           (s.audio.empty() ? "" : " --audio " + MakeSafe(Abs(s.audio), "audio")) + " --fps-in " +
-          fps + " $(VIDEO_FLAGS) --out $@\n\n";
+          fps + timecode + " $(VIDEO_FLAGS) --out $@\n\n";
   }
   mk += videos_var + "\n\n";
   for (size_t k = 0; k < m.models.size(); ++k) {

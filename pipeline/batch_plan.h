@@ -13,6 +13,9 @@ struct BatchPlanOptions {
   std::string out;        // the fragment to write (atomically), e.g. eval/plan.mk
   long shard_frames = 0;  // split sequences into shards of this many frames; 0 = no split
   std::string frames;     // "A:B": score only this range of every sequence; empty = all
+  // CSV timecode rate, Hz, of every CSV input (decoder/coefficient_file.h);
+  // 0 = inferred. When set, the score and video rules pass it on.
+  double timecode_fps = 0;
   std::string Validate() const;
 };
 

@@ -318,6 +318,8 @@ int main(int argc, char** argv) {
                    "Split sequences into shards of this many frames (0 = whole)")
       ->capture_default_str();
   plan_cmd->add_option("--frames", plan.frames, "Score only this range A:B of every sequence");
+  plan_cmd->add_option("--timecode-fps", plan.timecode_fps,
+                       "CSV timecode rate, Hz, passed to score and video (default: inferred)");
 
   // check and compare-images: exit codes follow diff (kExitCheckTrouble).
   ae::CheckOptions check;

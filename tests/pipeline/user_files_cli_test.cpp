@@ -191,6 +191,34 @@ std::string WriteManifest(const std::string& dir, const std::string& gt,
   return path;
 }
 
+TEST(UserFilesCli, PlanPassesTheTimecodeRateOn) {
+  NEED_FILES(basic, "basic");
+  const std::string out = test::FreshTmpDir("user_plan_timecode");
+  // 10 rows whose timecode frame never wraps: the rate must be given.
+  Copy(basic + "/short.csv", out + "/gt/m.csv");
+  Copy(basic + "/short.csv", out + "/pred/m.csv");
+  const std::string manifest = WriteManifest(out, "gt/m.csv");
+  auto r = RunCli("plan --manifest " + manifest + " --out " + out + "/plan.mk");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_TRUE(Has(r.err, "--timecode-fps")) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/plan.mk"));
+  r = RunCli("plan --manifest " + manifest + " --timecode-fps 60 --out " + out + "/plan.mk");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string mk = Slurp(out + "/plan.mk");
+  // 10 frames at the GT's own 60 Hz (not the manifest's 100).
+  EXPECT_TRUE(Has(mk,
+                  " --frames 0:10 --name phone --id m --subject amara --fps 100 "
+                  "--timecode-fps 60 $(SCORE_FLAGS) "))
+      << mk;
+  EXPECT_TRUE(Has(mk, "$(CLI) score --gt-only --avatar amara --gt " + Named(out + "/gt/m.csv") +
+                          " --frames 0:10 --id m --subject amara --fps 100 --timecode-fps 60 "))
+      << mk;
+  EXPECT_TRUE(Has(mk, " --fps-in 100 --timecode-fps 60 $(VIDEO_FLAGS) ")) << mk;
+  r = RunCli("plan --manifest " + manifest + " --timecode-fps -2 --out " + out + "/plan.mk");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "--timecode-fps = -2")) << r.err;
+}
+
 TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
   NEED_FILES(dir, "motion");
   const std::string out = test::FreshTmpDir("user_manifest");
