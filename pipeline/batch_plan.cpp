@@ -202,10 +202,18 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     // One comparison video per sequence: GT and VIDEO_MODELS side by side.
     const std::string video = "$(EVAL)/videos/" + s.id + ".mp4";
     videos_var += " " + video;
+    // Per prediction its rate (when a model states one, every prediction
+    // gets one: video pairs them with --pred in order).
+    bool model_rates = false;
+    for (const ManifestModel& mm : m.models) model_rates = model_rates || mm.fps > 0;
     std::string preds;
-    for (const ManifestModel& mm : m.models)
+    for (const ManifestModel& mm : m.models) {
+      char rate[48] = "";
+      if (model_rates)
+        std::snprintf(rate, sizeof(rate), " --pred-fps %.17g", mm.fps > 0 ? mm.fps : s.fps);
       preds += " $(if $(filter " + mm.name + ",$(VIDEO_MODELS)),--pred " +
-               Abs(mm.PredictionFor(s)) + " --label " + mm.name + ")";
+               Abs(mm.PredictionFor(s)) + " --label " + mm.name + rate + ")";
+    }
     mk += video + ": " + gt + "\n";
     mk += "\t@mkdir -p $(@D)\n";
     mk += "\t$(CLI) video " + avatar + " --gt " + gt + preds +

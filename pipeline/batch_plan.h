@@ -29,7 +29,8 @@ struct BatchPlanResult {
 // them on the GT's rate (the file's own, else the sequence's fps; a
 // prediction's own, else the model's fps, else the sequence's) by linear
 // resampling; the message names the file. Score rules pass --fps (the
-// sequence's) and, when the model states one, --pred-fps. The fragment
+// sequence's) and, when the model states one, --pred-fps (video rules then
+// give every prediction its --pred-fps). The fragment
 // refers to the files relative to the working folder when under it, else by
 // absolute path.
 BatchPlanResult RunBatchPlan(const BatchPlanOptions& options);

@@ -377,7 +377,8 @@ int main(int argc, char** argv) {
   video_cmd->add_option("--gt-fps", video.gt_fps,
                         "GT rate when the file states none (default: --fps-in)");
   video_cmd->add_option("--pred-fps", video.pred_fps,
-                        "Prediction rate when a file states none (default: --fps-in)");
+                        "Prediction rate when a file states none (default: --fps-in): one for "
+                        "all, or one per --pred (repeatable)");
   video_cmd->add_option("--score-fps", video.score_fps,
                         "Input rate R: every sequence is linearly resampled to it (default: the "
                         "GT's)");

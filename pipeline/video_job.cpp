@@ -493,7 +493,10 @@ Setup Load(const VideoJobOptions& o) {
   bool resampled = false;
   for (size_t p = 0; p < s.seq_paths.size(); ++p) {
     so.format = p == 0 ? o.gt_format : o.pred_format;
-    const double fallback = p == 0 ? o.gt_fps : o.pred_fps;
+    const double fallback = p == 0                   ? o.gt_fps
+                            : o.pred_fps.empty()     ? 0
+                            : o.pred_fps.size() == 1 ? o.pred_fps[0]
+                                                     : o.pred_fps[p - 1];
     so.fps = fallback > 0 ? fallback : o.fps_in;
     AvatarSequence a = LoadAvatarSequence(s.seq_paths[p], s.avatar, so);
     if (p == 0) s.fps = o.score_fps > 0 ? o.score_fps : a.fps;
@@ -675,8 +678,12 @@ std::string VideoJobOptions::Validate() const {
   if (!(fps_in > 0 && std::isfinite(fps_in))) return "--fps-in = " + Num(fps_in) + ": must be > 0";
   if (!(gt_fps >= 0 && std::isfinite(gt_fps)))
     return "--gt-fps = " + Num(gt_fps) + ": must be > 0 (or 0 = --fps-in)";
-  if (!(pred_fps >= 0 && std::isfinite(pred_fps)))
-    return "--pred-fps = " + Num(pred_fps) + ": must be > 0 (or 0 = --fps-in)";
+  for (double f : pred_fps)
+    if (!(f >= 0 && std::isfinite(f)))
+      return "--pred-fps = " + Num(f) + ": must be > 0 (or 0 = --fps-in)";
+  if (pred_fps.size() > 1 && pred_fps.size() != preds.size())
+    return "--pred-fps: " + std::to_string(pred_fps.size()) + " rates for " +
+           std::to_string(preds.size()) + " predictions: give one, one per --pred or none";
   if (!(score_fps >= 0 && std::isfinite(score_fps)))
     return "--score-fps = " + Num(score_fps) + ": must be > 0 (or 0 = the GT's rate)";
   if (!(fps_out > 0 && std::isfinite(fps_out)))

@@ -58,12 +58,15 @@ struct VideoJobOptions {
   // the file stem, or its folder's name when the stem equals the GT's (the
   // demo layout predictions/MODEL/SEQ.npy).
   std::vector<std::string> labels;
-  std::string audio;                // optional audio file (any ffmpeg input, e.g. .wav)
-  double fps_in = 100;              // Hz, the rate of a file that states none (--fps-in, --fps)
-  double gt_fps = 0, pred_fps = 0;  // Hz, per side, for a file that states none; 0 = fps_in
-  double score_fps = 0;             // Hz, the common input rate R; 0 = the GT's rate
-  double timecode_fps = 0;          // CSV timecode rate, Hz; 0 = inferred
-  bool ignore_unknown = false;      // named columns the avatar lacks: ignored, else an error
+  std::string audio;            // optional audio file (any ffmpeg input, e.g. .wav)
+  double fps_in = 100;          // Hz, the rate of a file that states none (--fps-in, --fps)
+  double gt_fps = 0;            // Hz, GT rate when the file states none; 0 = fps_in
+  double score_fps = 0;         // Hz, the common input rate R; 0 = the GT's rate
+  double timecode_fps = 0;      // CSV timecode rate, Hz; 0 = inferred
+  bool ignore_unknown = false;  // named columns the avatar lacks: ignored, else an error
+  // Hz, rates of predictions that state none: empty = fps_in; one value =
+  // every prediction's; else one per prediction (0 = fps_in).
+  std::vector<double> pred_fps;
   double fps_out = 50;              // frame rate of the video, Hz
   std::string frames;               // "A:B" half-open range of input frames; empty = all
   std::string detector = "oracle";  // "oracle" or "image"

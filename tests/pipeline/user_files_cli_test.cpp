@@ -126,6 +126,15 @@ TEST(UserFilesCli, VideoReadsEveryFormatAtItsOwnRate) {
              "/pred60.npy --pred-fps 60 --frames 0:60 --out " + out + "/c.mp4");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(Has(r.err, ", 6 frames, 0.60 s")) << r.err;
+  // One rate per prediction.
+  r = RunCli(base + "--gt " + dir + "/gt.npy --pred " + dir + "/pred.npy --pred " + dir +
+             "/pred60.npy --pred-fps 100 --pred-fps 60 --frames 0:60 --out " + out + "/p.mp4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Has(r.err, ", 6 frames, 0.60 s")) << r.err;
+  r = RunCli(base + "--gt " + dir + "/gt.npy --pred " + dir + "/pred.npy --pred " + dir +
+             "/pred60.npy --pred-fps 100 --pred-fps 60 --pred-fps 60 --out " + out + "/q.mp4");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "--pred-fps: 3 rates for 2 predictions")) << r.err;
   // --score-fps puts every input on 50 Hz: 60 frames there are 1.2 s.
   r = RunCli(base + "--gt " + dir + "/gt.npy --pred " + dir +
              "/pred.json --score-fps 50 --frames 0:60 --out " + out + "/d.mp4");
@@ -275,6 +284,7 @@ TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
   EXPECT_TRUE(Has(Slurp(out + "/plan2.mk"), "--pred " + Named(out + "/pred/m.npy") +
                                                 " --frames 0:200 --name phone --id m --subject "
                                                 "amara --fps 100 --pred-fps 60 $(SCORE_FLAGS) "));
+  EXPECT_TRUE(Has(Slurp(out + "/plan2.mk"), "--label phone --pred-fps 60)"));
 
   // Two candidates for one sequence: an error naming both.
   Copy(dir + "/pred.json", out + "/pred/m.json");
