@@ -15,11 +15,6 @@
 namespace ae {
 namespace {
 
-#define NEED_FILES(dir)                                                      \
-  const std::string dir = test::PythonFiles("basic");                        \
-  if (dir.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing"; \
-  static_assert(true, "")
-
 const std::vector<std::string> kNames = {"jawOpen", "eyeBlink_L", "mouthSmile_R", "browInnerUp"};
 
 NamedSequence Read(const std::string& path, double timecode_fps = 0) {
@@ -55,7 +50,7 @@ TEST(CoefficientFile, FormatByExtensionOrOverride) {
 }
 
 TEST(CoefficientFile, NpzFromSavezAndSavezCompressed) {
-  NEED_FILES(dir);
+  AE_NEED_PYTHON_FILES(dir, "basic");
   const NpyArray ref = ReadNpy(dir + "/ref.npy");
   for (const char* f : {"savez.npz", "compressed.npz", "fps.npz"}) {
     const NamedSequence s = Read(dir + "/" + f);
@@ -74,7 +69,7 @@ TEST(CoefficientFile, NpzFromSavezAndSavezCompressed) {
 }
 
 TEST(CoefficientFile, AudioToFaceJson) {
-  NEED_FILES(dir);
+  AE_NEED_PYTHON_FILES(dir, "basic");
   const NamedSequence s = Read(dir + "/a2f.json");
   EXPECT_EQ(s.format, "json");
   EXPECT_EQ(s.names, kNames);
@@ -83,7 +78,7 @@ TEST(CoefficientFile, AudioToFaceJson) {
 }
 
 TEST(CoefficientFile, LiveLinkFaceCsvAt60) {
-  NEED_FILES(dir);
+  AE_NEED_PYTHON_FILES(dir, "basic");
   const NamedSequence s = Read(dir + "/llf60.csv");
   EXPECT_EQ(s.format, "csv");
   ASSERT_EQ(s.names.size(), 61u);  // 52 shapes + 9 rotations; Timecode, BlendShapeCount skipped
@@ -101,7 +96,7 @@ TEST(CoefficientFile, LiveLinkFaceCsvAt60) {
 }
 
 TEST(CoefficientFile, ThirtyFpsTimecodeWithHalfFrameRows) {
-  NEED_FILES(dir);
+  AE_NEED_PYTHON_FILES(dir, "basic");
   const NamedSequence s = Read(dir + "/llf30x2.csv");
   EXPECT_EQ(s.fps, 60.0);  // timecode rate 30, rows every 0.5 timecode frames
   ASSERT_EQ(s.frames, 90u);
@@ -110,7 +105,7 @@ TEST(CoefficientFile, ThirtyFpsTimecodeWithHalfFrameRows) {
 }
 
 TEST(CoefficientFile, ShortCsvNeedsTheTimecodeRate) {
-  NEED_FILES(dir);
+  AE_NEED_PYTHON_FILES(dir, "basic");
   ExpectOneLineWith(InputErrorOf(dir + "/short.csv"), {"short.csv", "--timecode-fps"});
   const NamedSequence s = Read(dir + "/short.csv", 60);
   EXPECT_EQ(s.fps, 60.0);
@@ -118,7 +113,7 @@ TEST(CoefficientFile, ShortCsvNeedsTheTimecodeRate) {
 }
 
 TEST(CoefficientFile, CsvErrorsNameRowColumnAndValue) {
-  NEED_FILES(dir);
+  AE_NEED_PYTHON_FILES(dir, "basic");
   // Rows count the header as row 1; frame = row - 2.
   ExpectOneLineWith(InputErrorOf(dir + "/nan.csv"),
                     {"nan.csv: row 6 (frame 4), column 20 'JawOpen'", "nan", "not finite"});

@@ -39,3 +39,10 @@ inline std::string PythonFiles(const std::string& kind) {
 }
 
 }  // namespace ae::test
+
+// In a test body: `dir` = PythonFiles(kind), or skip the test when Python
+// with NumPy is missing.
+#define AE_NEED_PYTHON_FILES(dir, kind)                                      \
+  const std::string dir = ::ae::test::PythonFiles(kind);                     \
+  if (dir.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing"; \
+  static_assert(true, "")

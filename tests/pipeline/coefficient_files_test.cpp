@@ -24,15 +24,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using test::RunCli;
 
-#define NEED_FILES(dir, kind)                                                \
-  const std::string dir = test::PythonFiles(kind);                           \
-  if (dir.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing"; \
-  static_assert(true, "")
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using test::ReadWholeFile;
 
 // The built-in amara with `_L` / `_R` coefficient names (eyeBlinkLeft ->
 // eyeBlink_L) in every mesh's targetNames; its texture basis (EXR parts named
@@ -45,7 +37,7 @@ std::string UnderscoreAvatar() {
   fs::create_directories(dst);
   for (const char* f : {"amara.bin", "amara_albedo.png"})
     fs::copy_file(src / f, dst / f, fs::copy_options::overwrite_existing);
-  json doc = json::parse(Slurp((src / "amara.gltf").string()));
+  json doc = json::parse(ReadWholeFile((src / "amara.gltf").string()));
   for (json& mesh : doc["meshes"])
     for (json& name : mesh["extras"]["targetNames"]) {
       std::string n = name.get<std::string>();
@@ -73,7 +65,7 @@ json Score(const std::string& dir, const std::string& avatar, const std::string&
                         fs::path(avatar).stem().string() + " --out " + out + " " + extra);
   EXPECT_EQ(r.code, 0) << pred << "\n" << r.err;
   if (r.code != 0) return json::object();
-  return json::parse(Slurp(out + "/results.json"));
+  return json::parse(ReadWholeFile(out + "/results.json"));
 }
 
 // Largest |a - b| over the pooled metrics (both must have the same names).
@@ -104,16 +96,16 @@ TEST(CoefficientFilesCli, RenderWithoutCoefficientsIsTheNeutralFace) {
   ASSERT_EQ(a.code, 0) << a.err;
   const auto b = RunCli("render --set jawOpen=0 --out " + dir + "/b");
   ASSERT_EQ(b.code, 0) << b.err;
-  const std::string pa = Slurp(dir + "/a/frame_000000.png");
+  const std::string pa = ReadWholeFile(dir + "/a/frame_000000.png");
   EXPECT_GT(pa.size(), 1000u);
-  EXPECT_EQ(pa, Slurp(dir + "/b/frame_000000.png"));
+  EXPECT_EQ(pa, ReadWholeFile(dir + "/b/frame_000000.png"));
   const auto c = RunCli("render --set jawOpen=1 --out " + dir + "/c");
   ASSERT_EQ(c.code, 0) << c.err;
-  EXPECT_NE(pa, Slurp(dir + "/c/frame_000000.png"));  // the comparison can fail
+  EXPECT_NE(pa, ReadWholeFile(dir + "/c/frame_000000.png"));  // the comparison can fail
 }
 
 TEST(CoefficientFilesCli, InfoPrintsTheMappingBothWays) {
-  NEED_FILES(dir, "motion");
+  AE_NEED_PYTHON_FILES(dir, "motion");
   const std::string lr = UnderscoreAvatar();
   // Live Link Face names onto `_L` / `_R` names.
   const auto a = RunCli("info --avatar " + lr + " --coeffs " + dir + "/pred60.csv");
@@ -136,7 +128,7 @@ TEST(CoefficientFilesCli, InfoPrintsTheMappingBothWays) {
 }
 
 TEST(CoefficientFilesCli, SameMotionScoresAlikeInEveryFormat) {
-  NEED_FILES(dir, "motion");
+  AE_NEED_PYTHON_FILES(dir, "motion");
   const std::string out = test::FreshTmpDir("formats");
   const json npy = Score(dir, "amara", dir + "/pred.npy", "", out + "/npy");
   ASSERT_TRUE(npy.contains("pooled"));
@@ -174,7 +166,7 @@ TEST(CoefficientFilesCli, SameMotionScoresAlikeInEveryFormat) {
   // `merge` reads and writes the record back unchanged.
   const auto m = RunCli("merge --out " + out + "/merged " + out + "/csv/results.json");
   ASSERT_EQ(m.code, 0) << m.err;
-  const json merged = json::parse(Slurp(out + "/merged/results.json"));
+  const json merged = json::parse(ReadWholeFile(out + "/merged/results.json"));
   EXPECT_EQ(merged["sequences"][0]["pred_input"], in);
   EXPECT_EQ(merged["pooled"], csv["pooled"]);
   // The same 60 fps motion as a positional .npy with --pred-fps 60.
@@ -193,7 +185,7 @@ TEST(CoefficientFilesCli, SameMotionScoresAlikeInEveryFormat) {
 }
 
 TEST(CoefficientFilesCli, NamesMapBothWaysWhenScoring) {
-  NEED_FILES(dir, "motion");
+  AE_NEED_PYTHON_FILES(dir, "motion");
   const std::string out = test::FreshTmpDir("lr");
   const std::string lr = UnderscoreAvatar();
   // ARKit names (JSON) onto the `_L` / `_R` avatar = positional .npy on it.
@@ -210,8 +202,8 @@ TEST(CoefficientFilesCli, NamesMapBothWaysWhenScoring) {
 }
 
 TEST(CoefficientFilesCli, BadFilesAreOneLineInputErrors) {
-  NEED_FILES(motion, "motion");
-  NEED_FILES(dir, "basic");
+  AE_NEED_PYTHON_FILES(motion, "motion");
+  AE_NEED_PYTHON_FILES(dir, "basic");
   const std::string out = test::FreshTmpDir("bad");
   struct Case {
     std::string args, needle;
@@ -256,7 +248,7 @@ TEST(CoefficientFilesCli, BadFilesAreOneLineInputErrors) {
 }
 
 TEST(CoefficientFilesCli, MissingNamesAreZeroWithAWarning) {
-  NEED_FILES(dir, "basic");
+  AE_NEED_PYTHON_FILES(dir, "basic");
   const std::string out = test::FreshTmpDir("missing");
   // 4 named columns (eyeBlink_L, mouthSmile_R, ...): 48 coefficients missing.
   const auto r = RunCli("render --coeffs " + dir + "/a2f.json --frames 0:1 --out " + out + "/r");

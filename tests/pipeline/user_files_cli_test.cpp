@@ -27,15 +27,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using test::RunCli;
 
-#define NEED_FILES(dir, kind)                                                \
-  const std::string dir = test::PythonFiles(kind);                           \
-  if (dir.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing"; \
-  static_assert(true, "")
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using test::ReadWholeFile;
 
 void Copy(const std::string& from, const std::string& to) {
   fs::create_directories(fs::path(to).parent_path());
@@ -55,8 +47,8 @@ bool Has(const std::string& text, const std::string& part) {
 }
 
 TEST(UserFilesCli, LandmarksTakeTheFlagsOfScore) {
-  NEED_FILES(dir, "motion");
-  NEED_FILES(basic, "basic");
+  AE_NEED_PYTHON_FILES(dir, "motion");
+  AE_NEED_PYTHON_FILES(basic, "basic");
   const std::string out = test::FreshTmpDir("user_landmarks");
   const std::string base = "landmarks --detector oracle --frames 0:3 --out " + out;
   // Head and eye rotations: listed once, an error without --ignore-unknown.
@@ -76,17 +68,17 @@ TEST(UserFilesCli, LandmarksTakeTheFlagsOfScore) {
   ASSERT_EQ(r.code, 0) << r.err;
   r = RunCli(base + "/json --coeffs " + dir + "/pred.json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string npy = Slurp(out + "/npy.npy");
+  const std::string npy = ReadWholeFile(out + "/npy.npy");
   EXPECT_GT(npy.size(), 128u);
-  EXPECT_EQ(Slurp(out + "/json.npy"), npy);
-  EXPECT_NE(Slurp(out + "/csv.npy"), npy);  // another motion: the comparison can fail
+  EXPECT_EQ(ReadWholeFile(out + "/json.npy"), npy);
+  EXPECT_NE(ReadWholeFile(out + "/csv.npy"), npy);  // another motion: the comparison can fail
   // --coeffs-format for a file without its extension.
   Copy(dir + "/pred.json", out + "/pred.txt");
   r = RunCli(base + "/txt --coeffs " + out + "/pred.txt");
   EXPECT_EQ(r.code, 2) << r.err;
   r = RunCli(base + "/txt --coeffs " + out + "/pred.txt --coeffs-format json");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(Slurp(out + "/txt.npy"), npy);
+  EXPECT_EQ(ReadWholeFile(out + "/txt.npy"), npy);
   // --timecode-fps for a CSV too short to infer its timecode rate.
   r = RunCli(base + "/short --coeffs " + basic + "/short.csv --ignore-unknown");
   EXPECT_EQ(r.code, 3) << r.err;
@@ -96,7 +88,7 @@ TEST(UserFilesCli, LandmarksTakeTheFlagsOfScore) {
 }
 
 TEST(UserFilesCli, VideoReadsEveryFormatAtItsOwnRate) {
-  NEED_FILES(dir, "motion");
+  AE_NEED_PYTHON_FILES(dir, "motion");
   const std::string out = test::FreshTmpDir("user_video");
   const std::string base = "video --detector oracle --scale 0.25 --fps-out 10 ";
   // GT: the 60 fps CSV (its own rate); prediction: the 100 Hz .npy at
@@ -147,14 +139,14 @@ TEST(UserFilesCli, VideoReadsEveryFormatAtItsOwnRate) {
 }
 
 TEST(UserFilesCli, WorstFramesRereadsACsvWithItsRecordedTimecodeRate) {
-  NEED_FILES(basic, "basic");
+  AE_NEED_PYTHON_FILES(basic, "basic");
   const std::string out = test::FreshTmpDir("user_worst");
   // 10 rows whose timecode frame never wraps: the rate must be given.
   const std::string csv = basic + "/short.csv";
   auto r = RunCli("score --detector oracle --no-ci --no-cache --ignore-unknown --gt " + csv +
                   " --pred " + csv + " --timecode-fps 60 --out " + out + "/s");
   ASSERT_EQ(r.code, 0) << r.err;
-  const json doc = json::parse(Slurp(out + "/s/results.json"));
+  const json doc = json::parse(ReadWholeFile(out + "/s/results.json"));
   const json& gt_input = doc["sequences"][0]["gt_input"];
   EXPECT_EQ(gt_input["timecode_fps"], 60.0) << gt_input.dump();
   EXPECT_EQ(doc["sequences"][0]["pred_input"]["timecode_fps"], 60.0);
@@ -201,7 +193,7 @@ std::string WriteManifest(const std::string& dir, const std::string& gt,
 }
 
 TEST(UserFilesCli, PlanPassesTheTimecodeRateOn) {
-  NEED_FILES(basic, "basic");
+  AE_NEED_PYTHON_FILES(basic, "basic");
   const std::string out = test::FreshTmpDir("user_plan_timecode");
   // 10 rows whose timecode frame never wraps: the rate must be given.
   Copy(basic + "/short.csv", out + "/gt/m.csv");
@@ -213,7 +205,7 @@ TEST(UserFilesCli, PlanPassesTheTimecodeRateOn) {
   EXPECT_FALSE(fs::exists(out + "/plan.mk"));
   r = RunCli("plan --manifest " + manifest + " --timecode-fps 60 --out " + out + "/plan.mk");
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string mk = Slurp(out + "/plan.mk");
+  const std::string mk = ReadWholeFile(out + "/plan.mk");
   // 10 frames at the GT's own 60 Hz (not the manifest's 100).
   EXPECT_TRUE(Has(mk,
                   " --frames 0:10 --name phone --id m --subject amara --fps 100 "
@@ -229,7 +221,7 @@ TEST(UserFilesCli, PlanPassesTheTimecodeRateOn) {
 }
 
 TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
-  NEED_FILES(dir, "motion");
+  AE_NEED_PYTHON_FILES(dir, "motion");
   const std::string out = test::FreshTmpDir("user_manifest");
   // The GT: the .npz NumPy wrote (names, no rate: the manifest's 100 Hz);
   // the prediction: the same motion from the 60 fps Live Link Face CSV.
@@ -238,7 +230,7 @@ TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
   const std::string manifest = WriteManifest(out, "gt/m.npz");
   auto r = RunCli("plan --manifest " + manifest + " --frames 0:20 --out " + out + "/plan.mk");
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string mk = Slurp(out + "/plan.mk");
+  const std::string mk = ReadWholeFile(out + "/plan.mk");
   EXPECT_TRUE(Has(mk, " --gt " + Named(out + "/gt/m.npz") + " --pred " +
                           Named(out + "/pred/m.csv") +
                           " --frames 0:20 --name phone --id m --subject amara "
@@ -254,8 +246,8 @@ TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
                            " EVAL=" + out + "/eval DETECTOR=oracle FRAMES=0:20 THREADS=2 " +
                            "EXTRA='--no-ci --ignore-unknown' " + out +
                            "/eval/models/phone/results.json > " + out + "/make.log 2>&1";
-  ASSERT_EQ(std::system(make.c_str()), 0) << Slurp(out + "/make.log");
-  const json res = json::parse(Slurp(out + "/eval/models/phone/results.json"));
+  ASSERT_EQ(std::system(make.c_str()), 0) << ReadWholeFile(out + "/make.log");
+  const json res = json::parse(ReadWholeFile(out + "/eval/models/phone/results.json"));
   EXPECT_EQ(res["pooled"]["frames"], 20);
   const json& src = res["sequences"][0];
   EXPECT_EQ(src["gt_input"]["format"], "npz");
@@ -281,10 +273,11 @@ TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
   const std::string manifest60 = WriteManifest(out, "gt/m.npz", R"(, "fps": 60)");
   r = RunCli("plan --manifest " + manifest60 + " --out " + out + "/plan2.mk");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(Has(Slurp(out + "/plan2.mk"), "--pred " + Named(out + "/pred/m.npy") +
+  EXPECT_TRUE(
+      Has(ReadWholeFile(out + "/plan2.mk"), "--pred " + Named(out + "/pred/m.npy") +
                                                 " --frames 0:200 --name phone --id m --subject "
                                                 "amara --fps 100 --pred-fps 60 $(SCORE_FLAGS) "));
-  EXPECT_TRUE(Has(Slurp(out + "/plan2.mk"), "--label phone --pred-fps 60)"));
+  EXPECT_TRUE(Has(ReadWholeFile(out + "/plan2.mk"), "--label phone --pred-fps 60)"));
 
   // Two candidates for one sequence: an error naming both.
   Copy(dir + "/pred.json", out + "/pred/m.json");
