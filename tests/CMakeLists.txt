@@ -4,9 +4,13 @@
 # statistical bars) after. `ctest -L fast` runs the quick subset.
 include(GoogleTest)
 
-# ae_add_test(NAME name SOURCES a.cpp ... LIBS lib ... [LABEL fast|slow])
+# ae_add_test(NAME name SOURCES a.cpp ... LIBS lib ... [LABEL fast|slow]
+#             [SLOW_CASES gtest-filter])
+# SLOW_CASES (a gtest filter, e.g. "Suite.CaseA:Suite.CaseB") labels those
+# cases `slow` and the binary's other cases LABEL (end-to-end bar cases that
+# would push the fast subset past its time budget).
 function(ae_add_test)
-  cmake_parse_arguments(T "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;LABEL;SLOW_CASES" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LABEL)
     set(T_LABEL fast)
   endif()
@@ -17,9 +21,18 @@ function(ae_add_test)
     AE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}"
     AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  gtest_discover_tests(${T_NAME}
-    PROPERTIES LABELS ${T_LABEL}
-    DISCOVERY_TIMEOUT 60)
+  if(T_SLOW_CASES)
+    gtest_discover_tests(${T_NAME} TEST_FILTER "-${T_SLOW_CASES}"
+      PROPERTIES LABELS ${T_LABEL}
+      DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${T_NAME} TEST_FILTER "${T_SLOW_CASES}"
+      PROPERTIES LABELS slow
+      DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${T_NAME}
+      PROPERTIES LABELS ${T_LABEL}
+      DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(decoder)

@@ -63,14 +63,18 @@ add_dependencies(score_cli_test avatar-eval avatars demo_sequences)
 
 # Coefficient files with names and rates through the binary (NumPy / Python
 # written files): mappings, the same motion in every format, errors.
+# The issue-11 bar cases (the same motion in every format, names both ways)
+# score several sequences each: slow label.
 ae_add_test(NAME coefficient_files_test SOURCES coefficient_files_test.cpp
-  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+  LIBS ae_pipeline nlohmann_json::nlohmann_json
+  SLOW_CASES "CoefficientFilesCli.SameMotionScoresAlikeInEveryFormat:CoefficientFilesCli.NamesMapBothWaysWhenScoring")
 target_compile_definitions(coefficient_files_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(coefficient_files_test avatar-eval avatars)
 
 # Users' own files through `landmarks`, `video`, `worst-frames` and a batch
 # manifest (NumPy / Python written files; Makefile.eval on a short window).
 ae_add_test(NAME user_files_cli_test SOURCES user_files_cli_test.cpp
-  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+  LIBS ae_pipeline nlohmann_json::nlohmann_json
+  SLOW_CASES "UserFilesCli.VideoReadsEveryFormatAtItsOwnRate:UserFilesCli.ManifestWithACsvPredictionAndAnNpzGtPlansAndScores")
 target_compile_definitions(user_files_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(user_files_cli_test avatar-eval avatars)
