@@ -34,12 +34,6 @@ std::string ReadAll(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
-}
-
 // "frame 3, column 7 ('jawOpen')" for messages.
 std::string Where(size_t frame, size_t column, const std::vector<std::string>& names) {
   std::string s = "frame " + std::to_string(frame) + ", column " + std::to_string(column);
@@ -57,7 +51,7 @@ void CheckFinite(const NamedSequence& s, const std::string& context,
     for (size_t c = 0; c < s.columns; ++c) {
       const float v = s.data[t * s.columns + c];
       if (!std::isfinite(v))
-        throw InputError(context + ": " + Where(t, c, names) + ": value " + Num(v) +
+        throw InputError(context + ": " + Where(t, c, names) + ": value " + FormatNumber(v) +
                          " is not finite");
     }
 }
@@ -168,7 +162,7 @@ NamedSequence ReadNpzSequence(const std::string& path, const CoefficientFileOpti
     if (f.data.size() != 1 || !(f.data[0] > 0) || !std::isfinite(f.data[0]))
       throw InputError(fctx + ": expected one frame rate > 0, got " +
                        std::to_string(f.data.size()) + " values" +
-                       (f.data.empty() ? "" : " (first " + Num(f.data[0]) + ")"));
+                       (f.data.empty() ? "" : " (first " + FormatNumber(f.data[0]) + ")"));
     s.fps = f.data[0];
   }
   CheckFinite(s, wctx, o.positional_names);
@@ -398,7 +392,7 @@ NamedSequence ReadCsvSequence(const std::string& path, const CoefficientFileOpti
     if (tc.frame >= rate)
       throw InputError(path + ": row " + std::to_string(i + 2) + " (frame " + std::to_string(i) +
                        "), column '" + header[timecode_col] + "': frame field " +
-                       std::to_string(tc.frame) + " >= the timecode rate " + Num(rate));
+                       std::to_string(tc.frame) + " >= the timecode rate " + FormatNumber(rate));
     u[i] = static_cast<double>((tc.hours * 60 + tc.minutes) * 60 + tc.seconds) * rate + tc.frame +
            tc.fraction;
   }
@@ -422,8 +416,9 @@ NamedSequence ReadCsvSequence(const std::string& path, const CoefficientFileOpti
     if (u[i] - u[i - 1] > 1.5 * step)
       throw InputError(path + ": row " + std::to_string(i + 2) + " (frame " + std::to_string(i) +
                        "), column '" + header[timecode_col] + "': timecode " + tc_text(i) + " is " +
-                       Num((u[i] - u[i - 1]) / rate) + " s after " + tc_text(i - 1) +
-                       ", the rows are " + Num(1 / s.fps) + " s apart (a gap: dropped frames)");
+                       FormatNumber((u[i] - u[i - 1]) / rate) + " s after " + tc_text(i - 1) +
+                       ", the rows are " + FormatNumber(1 / s.fps) +
+                       " s apart (a gap: dropped frames)");
   s.times.resize(u.size());
   for (size_t i = 0; i < u.size(); ++i) s.times[i] = (u[i] - u[0]) / rate;
   return s;
@@ -448,9 +443,16 @@ std::string CoefficientFormatOf(const std::string& path, const std::string& form
                    "with the --*-format option");
 }
 
+std::string FormatNumber(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
 NamedSequence ReadCoefficientFile(const std::string& path, const CoefficientFileOptions& o) {
   if (o.timecode_fps < 0 || !std::isfinite(o.timecode_fps))
-    throw UsageError("--timecode-fps = " + Num(o.timecode_fps) + ": must be > 0 (or 0 = infer)");
+    throw UsageError("--timecode-fps = " + FormatNumber(o.timecode_fps) +
+                     ": must be > 0 (or 0 = infer)");
   const std::string format = CoefficientFormatOf(path, o.format);
   NamedSequence s;
   if (format == "npy")

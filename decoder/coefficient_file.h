@@ -69,4 +69,8 @@ std::string CoefficientFormatOf(const std::string& path, const std::string& form
 // unreadable file is kIo.
 NamedSequence ReadCoefficientFile(const std::string& path, const CoefficientFileOptions& options);
 
+// A rate or value for messages and keys: "%.9g" ("60", "29.97", "1e-05"),
+// locale-free (the programs run in the "C" locale).
+std::string FormatNumber(double v);
+
 }  // namespace ae

@@ -67,12 +67,6 @@ std::string ShellWord(const std::string& s, const std::string& what) {
   return q + "'";
 }
 
-std::string Hz(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
-}
-
 // A coefficient file's frame count and rate as `score` sees them, without
 // the avatar (its names are checked when it is scored).
 struct PlanInput {
@@ -121,7 +115,7 @@ std::string BatchPlanOptions::Validate() const {
   if (shard_frames < 0)
     return "--shard-frames = " + std::to_string(shard_frames) + ": must be >= 0";
   if (!(timecode_fps >= 0) || !std::isfinite(timecode_fps))
-    return "--timecode-fps = " + Hz(timecode_fps) + ": must be > 0 (or 0 = infer)";
+    return "--timecode-fps = " + FormatNumber(timecode_fps) + ": must be > 0 (or 0 = infer)";
   return "";
 }
 
@@ -185,10 +179,11 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
                                       " (nor " + s.id + ".npz, .csv or .json)");
         const long tp = FramesAt(&pred_in, score_fps);
         if (tp != t)
-          throw InputError(
-              pred + ": " + std::to_string(tp) + " frames" +
-              (gt_in.resampled || pred_in.resampled ? " at " + Hz(score_fps) + " Hz" : "") +
-              ", but the GT " + gt + " has " + std::to_string(t));
+          throw InputError(pred + ": " + std::to_string(tp) + " frames" +
+                           (gt_in.resampled || pred_in.resampled
+                                ? " at " + FormatNumber(score_fps) + " Hz"
+                                : "") +
+                           ", but the GT " + gt + " has " + std::to_string(t));
         char pred_fps[48] = "";
         if (mm.fps > 0) std::snprintf(pred_fps, sizeof(pred_fps), " --pred-fps %.17g", mm.fps);
         const std::string dir = "$(EVAL)/shards/" + mm.name + "/" + tag;

@@ -85,12 +85,6 @@ std::string AvatarHash(const std::string& gltf_path, const std::string& scheme_p
   return Hex16(Fnv1a(all));
 }
 
-std::string FpsText(double fps) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.9g", fps);
-  return buf;
-}
-
 SequenceInput InputOf(const AvatarSequence& a, const std::vector<std::string>& avatar_names) {
   SequenceInput in;
   in.format = a.format;
@@ -103,6 +97,21 @@ SequenceInput InputOf(const AvatarSequence& a, const std::vector<std::string>& a
     if (a.mapping.column_of[c] >= 0)
       in.columns.emplace_back(avatar_names[c], a.mapping.file_name[c]);
   return in;
+}
+
+// Reads one scored input (GT or prediction) and resamples it to *score_fps;
+// a *score_fps <= 0 becomes the file's own rate. `input` is what results.json
+// records of it; a name-mapping warning is appended to `warnings`.
+NpyArray ReadScoredInput(const std::string& path, const Avatar& avatar, const SequenceOptions& so,
+                         double* score_fps, SequenceInput* input,
+                         std::vector<std::string>* warnings) {
+  AvatarSequence a = LoadAvatarSequence(path, avatar, so);
+  if (*score_fps <= 0) *score_fps = a.fps;
+  *input = InputOf(a, avatar.coefficient_names);
+  input->timecode_fps = a.format == "csv" ? so.timecode_fps : 0;
+  input->resampled = ResampleSequence(&a, *score_fps);
+  if (const std::string w = a.Warning(); !w.empty()) warnings->push_back(w);
+  return std::move(a.seq);
 }
 
 // Everything a run needs, loaded once and shared read-only by the workers.
@@ -139,26 +148,17 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   so.ignore_unknown = o.ignore_unknown;
   so.format = o.gt_format;
   so.fps = o.gt_fps > 0 ? o.gt_fps : o.fps;
-  AvatarSequence gt = LoadAvatarSequence(o.gt, s.avatar, so);
-  s.score_fps = o.score_fps > 0 ? o.score_fps : gt.fps;
-  s.gt_input = InputOf(gt, s.avatar.coefficient_names);
-  s.gt_input.timecode_fps = gt.format == "csv" ? o.timecode_fps : 0;
-  s.gt_input.resampled = ResampleSequence(&gt, s.score_fps);
-  if (!gt.Warning().empty()) s.warnings.push_back(gt.Warning());
-  s.gt = std::move(gt.seq);
+  s.score_fps = o.score_fps;
+  s.gt = ReadScoredInput(o.gt, s.avatar, so, &s.score_fps, &s.gt_input, &s.warnings);
   long t = static_cast<long>(s.gt.rows());
   if (need_pred) {
     so.format = o.pred_format;
     so.fps = o.pred_fps > 0 ? o.pred_fps : o.fps;
-    AvatarSequence pred = LoadAvatarSequence(o.pred, s.avatar, so);
-    s.pred_input = InputOf(pred, s.avatar.coefficient_names);
-    s.pred_input.timecode_fps = pred.format == "csv" ? o.timecode_fps : 0;
-    s.pred_input.resampled = ResampleSequence(&pred, s.score_fps);
-    if (!pred.Warning().empty()) s.warnings.push_back(pred.Warning());
-    s.pred = std::move(pred.seq);
+    s.pred = ReadScoredInput(o.pred, s.avatar, so, &s.score_fps, &s.pred_input, &s.warnings);
     const long tp = static_cast<long>(s.pred.rows());
-    const std::string at =
-        s.gt_input.resampled || s.pred_input.resampled ? " at " + FpsText(s.score_fps) + " Hz" : "";
+    const std::string at = s.gt_input.resampled || s.pred_input.resampled
+                               ? " at " + FormatNumber(s.score_fps) + " Hz"
+                               : "";
     if (tp != t && !o.trim)
       throw InputError(o.pred + ": " + std::to_string(tp) + " frames" + at + ", but the GT " +
                        o.gt + " has " + std::to_string(t) +
@@ -192,8 +192,8 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   // How the GT was read changes its frames only through the timecode rate and
   // resampling; plain files keep the key they always had.
   if (s.gt_input.format == "csv" || s.gt_input.resampled)
-    s.cache_key_text += "gt input " + s.gt_input.format + " " + FpsText(s.gt_input.fps) +
-                        " Hz -> " + FpsText(s.score_fps) + " Hz\n";
+    s.cache_key_text += "gt input " + s.gt_input.format + " " + FormatNumber(s.gt_input.fps) +
+                        " Hz -> " + FormatNumber(s.score_fps) + " Hz\n";
   return s;
 }
 
@@ -391,13 +391,14 @@ std::string ScoreValidate(const ScoreJobOptions& o, bool need_pred) {
   if (need_pred && o.pred.empty()) return "--pred: the prediction file is required";
   if (o.detector != "image" && o.detector != "oracle")
     return "--detector = '" + o.detector + "': must be image or oracle";
-  if (!(o.fps > 0 && std::isfinite(o.fps))) return "--fps = " + FpsText(o.fps) + ": must be > 0";
+  if (!(o.fps > 0 && std::isfinite(o.fps)))
+    return "--fps = " + FormatNumber(o.fps) + ": must be > 0";
   for (const auto& [name, v] : {std::pair<const char*, double>{"--gt-fps", o.gt_fps},
                                 {"--pred-fps", o.pred_fps},
                                 {"--score-fps", o.score_fps},
                                 {"--timecode-fps", o.timecode_fps}})
     if (!(v >= 0 && std::isfinite(v)))
-      return std::string(name) + " = " + FpsText(v) + ": must be > 0 (or 0 = default)";
+      return std::string(name) + " = " + FormatNumber(v) + ": must be > 0 (or 0 = default)";
   if (!(o.closure_threshold_px > 0 && std::isfinite(o.closure_threshold_px)))
     return "--closure-threshold = " + std::to_string(o.closure_threshold_px) + ": must be > 0";
   if (o.render.threads < 0)

@@ -12,16 +12,9 @@
 namespace ae {
 namespace {
 
-std::string Hz(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
-}
-
 std::string CheckOptions(const SequenceOptions& o) {
-  if (!(o.fps > 0) || !std::isfinite(o.fps)) return "--fps = " + Hz(o.fps) + ": must be > 0";
-  if (o.timecode_fps < 0 || !std::isfinite(o.timecode_fps))
-    return "--timecode-fps = " + Hz(o.timecode_fps) + ": must be > 0 (or 0 = infer)";
+  if (!(o.fps > 0) || !std::isfinite(o.fps))
+    return "--fps = " + FormatNumber(o.fps) + ": must be > 0";
   return "";
 }
 
@@ -137,7 +130,7 @@ std::string DescribeSequenceMapping(const std::string& path, const Avatar& avata
   out << "format       " << s.format << (s.named ? ", named columns" : ", columns in avatar order")
       << "\n";
   out << "frames       " << s.seq.rows() << "\n";
-  out << "frame rate   " << Hz(s.fps) << " Hz ("
+  out << "frame rate   " << FormatNumber(s.fps) << " Hz ("
       << (s.fps_from_file ? (s.format == "csv" ? "from the timecodes" : "from the file")
                           : "--fps, the file states none")
       << ")\n";
