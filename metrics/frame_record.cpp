@@ -52,13 +52,38 @@ const std::array<std::string, kMetricRegionCount>& MetricRegionNames() {
 float LipGap(const LandmarkRegions& regions, const LandmarkFrame& frame) {
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   CheckFrame(frame, "lip gap");
-  if (!frame.found || regions.inner_lip_pairs.empty()) return kNaN;
-  double gap = 0;
   for (const auto& [upper, lower] : regions.inner_lip_pairs) {
     CheckIndex(regions, upper);
     CheckIndex(regions, lower);
+  }
+  for (int i : regions.opening_reference) CheckIndex(regions, i);
+  if (!frame.found || regions.inner_lip_pairs.empty()) return kNaN;
+  double mx = 0, my = 0;
+  for (const auto& [upper, lower] : regions.inner_lip_pairs) {
     if (!Usable(frame, upper) || !Usable(frame, lower)) return kNaN;
-    gap = std::max(gap, std::sqrt(SquaredDistance(frame, upper, frame, lower)));
+    mx += 0.5 * (static_cast<double>(frame.xy[2 * upper]) + frame.xy[2 * lower]);
+    my += 0.5 * (static_cast<double>(frame.xy[2 * upper + 1]) + frame.xy[2 * lower + 1]);
+  }
+  const double pairs = static_cast<double>(regions.inner_lip_pairs.size());
+  mx /= pairs;
+  my /= pairs;
+  double rx = 0, ry = 0;
+  int used = 0;
+  for (int i : regions.opening_reference) {
+    if (!Usable(frame, i)) continue;
+    rx += frame.xy[2 * i];
+    ry += frame.xy[2 * i + 1];
+    ++used;
+  }
+  if (used == 0) return kNaN;
+  const double dx = mx - rx / used, dy = my - ry / used;
+  const double norm = std::sqrt(dx * dx + dy * dy);
+  if (!(norm > 1e-6)) return kNaN;
+  double gap = -std::numeric_limits<double>::infinity();
+  for (const auto& [upper, lower] : regions.inner_lip_pairs) {
+    const double ox = static_cast<double>(frame.xy[2 * lower]) - frame.xy[2 * upper];
+    const double oy = static_cast<double>(frame.xy[2 * lower + 1]) - frame.xy[2 * upper + 1];
+    gap = std::max(gap, (ox * dx + oy * dy) / norm);
   }
   return static_cast<float>(gap);
 }

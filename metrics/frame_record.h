@@ -17,13 +17,16 @@ constexpr int kMetricRegionCount = 6;
 enum MetricRegion : int { kEyebrows = 0, kEyes, kNose, kMouth, kJaw, kAll };
 const std::array<std::string, kMetricRegionCount>& MetricRegionNames();
 
-// Landmark indices per metric region (kAll = every landmark) and the (upper,
-// lower) inner-lip pairs lip closure is measured on. Built by the caller from
-// the landmark scheme, so metrics/ does not depend on landmarks/.
+// Landmark indices per metric region (kAll = every landmark), the (upper,
+// lower) inner-lip pairs lip closure is measured on, and the landmarks above
+// the mouth (the nose, in our schemes) that orient the mouth's opening
+// direction (LipGap). Built by the caller from the landmark scheme, so
+// metrics/ does not depend on landmarks/.
 struct LandmarkRegions {
   int points = 0;
   std::array<std::vector<int>, kMetricRegionCount> indices;
   std::vector<std::pair<int, int>> inner_lip_pairs;
+  std::vector<int> opening_reference;
 };
 
 // One frame's landmarks as the detector or oracle reported them: `points`
@@ -47,12 +50,13 @@ struct FrameRecord {
   std::array<int32_t, kMetricRegionCount> excluded{};
 
   uint8_t gt_found = 0, pred_found = 0;
-  // Lip closure (section 4): every inner-lip pair within the threshold, i.e.
-  // lip gap <= threshold, compared on the stored float gap. A frame with no
-  // face, an invisible or non-finite pair point, or no pairs is not closed.
+  // Lip closure (section 4): every inner-lip pair opened by no more than the
+  // threshold, i.e. LipGap <= threshold, compared on the stored float gap. A
+  // frame with no face, an invisible or non-finite pair point, or no pairs is
+  // not closed.
   uint8_t gt_closed = 0, pred_closed = 0;
-  // Largest inner-lip pair distance (Euclidean), px; NaN when closure is
-  // undetermined.
+  // Largest signed inner-lip opening (LipGap), px; negative when every pair
+  // is crossed; NaN when closure is undetermined.
   float gt_lip_gap_px = 0, pred_lip_gap_px = 0;
 
   // Geometry of the decoded meshes, millimetres (metrics/geometry.h):
@@ -72,9 +76,19 @@ void ScoreLandmarkFrame(const LandmarkRegions& regions, const LandmarkFrame& gt,
                         const LandmarkFrame& pred, double closure_threshold_px,
                         FrameRecord* record);
 
-// Largest distance (px) over the inner-lip pairs of one frame; NaN when the
-// face was not found, a pair's point is invisible or not finite, or there are
-// no pairs.
+// The mouth's opening on one frame, px: the largest signed gap over the
+// inner-lip pairs, each pair's gap measured along the opening direction,
+//   gap = dot(lower - upper, d),  d = unit(M - R),
+// with M the centroid of the pairs' midpoints and R the centroid of the
+// usable `opening_reference` landmarks (the nose: d points from the nose to
+// the mouth, i.e. "down" the face in the image, whatever the head roll).
+// This is our reading of the paper's rule (section 4: "the landmarks on the
+// inner upper and lower lip match (i.e. when they do not deviate by more
+// than two pixels each)"): a lip that slides sideways along the other does
+// not open the mouth, and crossed lips (lower above upper, gap < 0) are
+// closed, not open. NaN when the face was not found, a pair's point is
+// invisible or not finite, there are no pairs, no reference landmark is
+// usable, or the reference coincides with M (no direction).
 float LipGap(const LandmarkRegions& regions, const LandmarkFrame& frame);
 
 }  // namespace ae

@@ -23,6 +23,8 @@ LandmarkRegions MetricRegionsOf(const LandmarkScheme& scheme) {
     }
   }
   r.inner_lip_pairs = scheme.inner_lip_pairs;
+  // The nose orients the opening direction (metrics/frame_record.h LipGap).
+  r.opening_reference = r.indices[kNose];
   return r;
 }
 

@@ -79,6 +79,12 @@ TEST(ScoreLandmarkFrame, InvisibleAndNonFinitePointsAreExcluded) {
   // Point 5 (an upper lip) is invisible in the prediction: closure unknown.
   EXPECT_TRUE(std::isnan(r.pred_lip_gap_px));
   EXPECT_EQ(r.pred_closed, 0);
+  // The GT's only reference landmark (the nose) is invisible: no opening
+  // direction, so its closure is unknown too.
+  EXPECT_TRUE(std::isnan(r.gt_lip_gap_px));
+  EXPECT_EQ(r.gt_closed, 0);
+  gt.visibility[4] = 1;
+  ScoreLandmarkFrame(regions, gt.view(), pred.view(), 2.0, &r);
   EXPECT_EQ(r.gt_lip_gap_px, 10.0f);
 }
 
@@ -127,9 +133,41 @@ TEST(ScoreLandmarkFrame, ClosureThresholdIsInclusive) {
   EXPECT_EQ(r.pred_closed, 1);
   ScoreLandmarkFrame(regions, f.view(), f.view(), 1.999, &r);
   EXPECT_EQ(r.gt_closed, 0);
-  // The gap is Euclidean: (1.5, 2) px apart is 2.5 px.
+  // Sliding sideways does not open: the lower points moved 1.5 px left and
+  // right (M, so the direction, unchanged) leave the 2 px opening.
   f.xy[2 * 8] = f.xy[2 * 7] + 1.5f;
-  EXPECT_EQ(LipGap(regions, f.view()), 2.5f);
+  f.xy[2 * 6] = f.xy[2 * 5] - 1.5f;
+  EXPECT_EQ(LipGap(regions, f.view()), 2.0f);
+}
+
+TEST(LipGap, SignedAlongTheOpeningDirection) {
+  const LandmarkRegions regions = TestRegions();
+  TestFrame f = MakeFrame(false);
+  EXPECT_EQ(LipGap(regions, f.view()), 10.0f);
+  // Crossed lips: both lower points 3 px above their upper points.
+  f = MakeFrame(true);
+  f.xy[2 * 6 + 1] -= 3.0f;
+  f.xy[2 * 8 + 1] -= 3.0f;
+  EXPECT_EQ(LipGap(regions, f.view()), -3.0f);
+  FrameRecord r;
+  ScoreLandmarkFrame(regions, f.view(), f.view(), 2.0, &r);
+  EXPECT_EQ(r.gt_closed, 1);
+  // One pair crossed, the other open 4 px: the largest opening counts.
+  f.xy[2 * 8 + 1] = f.xy[2 * 7 + 1] + 4.0f;
+  EXPECT_EQ(LipGap(regions, f.view()), 4.0f);
+}
+
+TEST(LipGap, FollowsTheFaceNotTheImageAxes) {
+  // The open frame turned by 90 degrees (x, y) -> (-y, x) about the origin:
+  // the opening is the same although the lips now part along -x.
+  const LandmarkRegions regions = TestRegions();
+  const TestFrame f = MakeFrame(false);
+  TestFrame turned = f;
+  for (int i = 0; i < 10; ++i) {
+    turned.xy[2 * i] = -f.xy[2 * i + 1];
+    turned.xy[2 * i + 1] = f.xy[2 * i];
+  }
+  EXPECT_EQ(LipGap(regions, turned.view()), 10.0f);
 }
 
 TEST(LipGap, UndeterminedCases) {
@@ -141,7 +179,18 @@ TEST(LipGap, UndeterminedCases) {
   f = MakeFrame(true);
   f.visibility[8] = 0;
   EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
+  // No usable reference landmark, or one at the mouth's centre: no direction.
   f = MakeFrame(true);
+  f.visibility[4] = 0;
+  EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
+  f = MakeFrame(true);
+  f.xy[2 * 4] = 160.0f;
+  f.xy[2 * 4 + 1] = 200.0f;
+  EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
+  f = MakeFrame(true);
+  regions.opening_reference.clear();
+  EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
+  regions = TestRegions();
   regions.inner_lip_pairs.clear();
   EXPECT_TRUE(std::isnan(LipGap(regions, f.view())));
 }

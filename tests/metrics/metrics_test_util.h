@@ -61,7 +61,7 @@ inline Avatar TinyAvatar() {
 }
 
 // 10 landmarks: eyebrows {0, 1}, eyes {2, 3}, nose {4}, mouth {5, 6, 7, 8},
-// jaw {9}; inner-lip pairs (5, 6) and (7, 8).
+// jaw {9}; inner-lip pairs (5, 6) and (7, 8); the nose orients the opening.
 inline LandmarkRegions TestRegions() {
   LandmarkRegions r;
   r.points = 10;
@@ -72,6 +72,7 @@ inline LandmarkRegions TestRegions() {
   r.indices[kJaw] = {9};
   for (int i = 0; i < 10; ++i) r.indices[kAll].push_back(i);
   r.inner_lip_pairs = {{5, 6}, {7, 8}};
+  r.opening_reference = {4};
   return r;
 }
 
@@ -89,6 +90,10 @@ inline TestFrame MakeFrame(bool closed, float dx = 0, float dy = 0) {
     f.xy[2 * i] = 100.0f + 10.0f * i + dx;
     f.xy[2 * i + 1] = 200.0f + dy;
   }
+  // The nose (4) sits 50 px above the mouth, centred between the two pairs,
+  // so the opening direction is exactly +y.
+  f.xy[2 * 4] = 160.0f + dx;
+  f.xy[2 * 4 + 1] = 150.0f + dy;
   // Upper lip points 5, 7 sit 10 px (open) or 0 px (closed) above 6, 8.
   f.xy[2 * 6] = f.xy[2 * 5];
   f.xy[2 * 8] = f.xy[2 * 7];
