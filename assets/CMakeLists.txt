@@ -1,11 +1,14 @@
 # Built-in assets are generated at build time by code in this folder
 # (assets/generator); nothing generated is committed.
 
-# ae_assets: the built-in avatar names/paths and the ARKit expression sampler.
+# ae_assets: the built-in avatar names/paths and the ARKit expression
+# distributions (plausible sampler, realistic model, the selectable mix).
 add_library(ae_assets
   arkit.cpp
   builtin.cpp
   expression_sampler.cpp
+  realistic_expressions.cpp
+  expression_distribution.cpp
 )
 target_link_libraries(ae_assets PUBLIC ae_root ae_decoder PRIVATE ae_warnings)
 target_compile_definitions(ae_assets PRIVATE AE_ASSET_BUILD_DIR="${AE_ASSET_BUILD_DIR}")

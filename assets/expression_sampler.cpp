@@ -1,6 +1,7 @@
 #include "assets/expression_sampler.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "assets/arkit.h"
 
@@ -10,6 +11,13 @@ using namespace ae::assets;  // NOLINT: the ARKit indices
 
 double ExpressionSampler::Uniform() {
   return static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0);
+}
+
+double ExpressionSampler::Normal() {
+  constexpr double kTwoPi = 6.283185307179586476925;
+  const double u1 = 1.0 - Uniform();  // (0, 1]: the log is finite
+  const double u2 = Uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
 }
 
 std::vector<float> ExpressionSampler::Next() {

@@ -27,6 +27,12 @@ class ExpressionSampler {
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
   // Uniform integer in [0, n), n > 0 (rejection-free for the small n used here).
   int Index(int n) { return static_cast<int>(Uniform() * n); }
+  // Standard normal from two Uniform() draws (Box-Muller, cosine branch only:
+  // sqrt(-2 log(1 - u1)) cos(2 pi u2)). std::log, std::cos and std::sqrt are
+  // correctly rounded or within 1 ulp on glibc, so the values agree across
+  // machines of the project's kind; no std::*_distribution (implementation-
+  // defined) is used.
+  double Normal();
 
  private:
   std::mt19937_64 rng_;

@@ -156,6 +156,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   train_cmd->add_option("--frames-per-avatar", train.set.frames_per_avatar, "Renders per avatar")
       ->capture_default_str();
+  std::string train_mix = ae::FormatDistributionMix(train.set.mix);
+  train_cmd
+      ->add_option("--mix", train_mix,
+                   "Expression distributions by share, NAME=SHARE,... of plausible, random, "
+                   "realistic (plausible=1: the sets of before the mix)")
+      ->capture_default_str();
   train_cmd->add_option("--expression-seed", train.set.expression_seed, "Expression sampler seed")
       ->capture_default_str();
   train_cmd->add_option("--jitter-seed", train.set.jitter_seed, "Pose/lighting jitter seed")
@@ -461,12 +467,17 @@ int main(int argc, char** argv) {
                    r.frames, r.found, r.prefix.c_str(), r.seconds);
     } else if (*train_cmd) {
       train.mirror = !train_no_mirror;
+      train.set.mix = ae::ParseDistributionMix(train_mix, "--mix");
       const ae::TrainLandmarksResult r = ae::RunTrainLandmarksJob(train);
+      std::string per;
+      for (const auto& [d, n] : r.renders_per_distribution)
+        per +=
+            (per.empty() ? "" : ", ") + std::to_string(n) + " " + ae::ExpressionDistributionName(d);
       std::fprintf(stderr,
-                   "trained %s (%ld bytes, %d samples from %d renders; render %.0f s, train "
+                   "trained %s (%ld bytes, %d samples from %d renders: %s; render %.0f s, train "
                    "%.0f s)\n",
-                   r.model_path.c_str(), r.model_bytes, r.samples, r.renders, r.render_seconds,
-                   r.train_seconds);
+                   r.model_path.c_str(), r.model_bytes, r.samples, r.renders, per.c_str(),
+                   r.render_seconds, r.train_seconds);
     } else if (*bench_cmd) {
       bench.parts = !bench_no_parts;
       std::cout << ae::RunBenchLandmarksJob(bench).table;

@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "assets/builtin.h"
+#include "assets/expression_distribution.h"
 #include "assets/expression_sampler.h"
 #include "decoder/decoder.h"
 #include "decoder/error.h"
@@ -30,6 +31,13 @@ uint64_t Mix(uint64_t seed, uint64_t k) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+// The expression stream of distribution d for avatar a: plausible keeps the
+// seed the plausible-only sets always used, the others derive their own.
+uint64_t DistributionSeed(uint64_t expression_seed, size_t avatar, ExpressionDistribution d) {
+  const uint64_t s = Mix(expression_seed, avatar);
+  return d == ExpressionDistribution::kPlausible ? s : Mix(s, 1 + static_cast<uint64_t>(d));
 }
 
 glm::mat3 SmallRotation(ExpressionSampler& rng, double max_deg) {
@@ -65,6 +73,7 @@ std::string RenderSetOptions::Validate() const {
   if (avatars.empty()) return "avatars: at least one avatar is required";
   if (frames_per_avatar < 1)
     return "frames_per_avatar = " + std::to_string(frames_per_avatar) + ": must be >= 1";
+  if (std::string p = ValidateDistributionMix(mix, "mix"); !p.empty()) return p;
   if (std::string p = jitter.Validate(); !p.empty()) return p;
   return render.Validate();
 }
@@ -108,14 +117,20 @@ void ForEachLabelledRender(const RenderSetOptions& o,
       for (const glm::vec3& p : AnchorPositions(avatar, neutral)) pivot += p;
       pivot /= static_cast<float>(L);
     }
-    ExpressionSampler expressions(Mix(o.expression_seed, a));
+    const std::vector<ExpressionDistribution> plan =
+        AssignDistributions(o.mix, o.frames_per_avatar);
+    std::vector<DistributionSampler> samplers;
+    for (const auto& m : o.mix)
+      samplers.emplace_back(m.first, DistributionSeed(o.expression_seed, a, m.first));
     Frame frame;
     Image image;
     std::vector<float> weights(avatar.coefficient_count(), 0.0f);
     std::vector<float> xy(2 * L);
     std::vector<uint8_t> vis(L);
     for (int f = 0; f < o.frames_per_avatar; ++f) {
-      const std::vector<float> e = expressions.Next();
+      size_t which = 0;
+      while (o.mix[which].first != plan[f]) ++which;
+      const std::vector<float> e = samplers[which].Next();
       // Expressions name the 52 ARKit coefficients; an avatar with other
       // coefficients gets those that match by position.
       std::fill(weights.begin(), weights.end(), 0.0f);
@@ -131,7 +146,7 @@ void ForEachLabelledRender(const RenderSetOptions& o,
       Renderer& renderer = *renderers[f % renderers.size()];
       renderer.Render(frame, &image);
       ProjectOracle(avatar, frame, renderer, xy.data(), vis.data());
-      LabelledRender lr{static_cast<int>(a), f, &image, xy.data(), vis.data(), L};
+      LabelledRender lr{static_cast<int>(a), f, plan[f], &image, xy.data(), vis.data(), L};
       fn(lr);
     }
   }
@@ -190,6 +205,7 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
   Image flipped;
   std::vector<float> flipped_xy;
   TrainLandmarksResult result;
+  for (const auto& m : o.set.mix) result.renders_per_distribution.emplace_back(m.first, 0);
   const long total = static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size();
   {
     std::unique_ptr<Progress> progress;
@@ -240,6 +256,8 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
           ++result.faces_missed;
         }
       }
+      for (auto& [d, n] : result.renders_per_distribution)
+        if (d == r.distribution) n += 1;
       ++result.renders;
       if (progress) progress->Update(result.renders);
     });

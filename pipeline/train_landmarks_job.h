@@ -1,5 +1,6 @@
-// `avatar-eval train-landmarks`: renders the built-in avatars under random
-// plausible expressions (assets/expression_sampler.h), small head-pose and
+// `avatar-eval train-landmarks`: renders the built-in avatars under
+// expressions drawn from a mix of distributions (plausible, random,
+// realistic: assets/expression_distribution.h), small head-pose and
 // lighting jitter, labels every render with the oracle, and trains the image
 // landmark model (landmarks/kazemi_trainer.h) plus the PCA shape model the
 // Ceres refinement uses (landmarks/shape_model.h). Seeded: the same options
@@ -9,8 +10,10 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "assets/expression_distribution.h"
 #include "landmarks/detector.h"
 #include "landmarks/kazemi_trainer.h"
 #include "render/image.h"
@@ -38,6 +41,17 @@ struct JitterOptions {
 struct RenderSetOptions {
   std::vector<std::string> avatars = {"amara", "kenji", "lukas"};  // built-in names or paths
   int frames_per_avatar = 500;
+  // Which distribution each frame's expression comes from, by share
+  // (AssignDistributions: exact counts per avatar, interleaved, the same for
+  // every avatar). The default is the retrain's: 40% plausible (the bench's
+  // issue-4 distribution), 30% random (untrained / noisy / over-driven
+  // models), 30% realistic (captures). Each distribution draws from its own
+  // stream per avatar; the plausible stream is the one a plausible-only set
+  // always used, so mix = {{kPlausible, 1}} gives the renders (and models)
+  // of before the mix existed, byte for byte.
+  DistributionMix mix = {{ExpressionDistribution::kPlausible, 0.4},
+                         {ExpressionDistribution::kRandom, 0.3},
+                         {ExpressionDistribution::kRealistic, 0.3}};
   uint64_t expression_seed = 1;
   uint64_t jitter_seed = 2;
   JitterOptions jitter;
@@ -54,8 +68,9 @@ struct RenderSetOptions {
 
 // One render of a set, with its oracle labels.
 struct LabelledRender {
-  int avatar = 0;                    // index into RenderSetOptions::avatars
-  int frame = 0;                     // 0 .. frames_per_avatar-1
+  int avatar = 0;  // index into RenderSetOptions::avatars
+  int frame = 0;   // 0 .. frames_per_avatar-1
+  ExpressionDistribution distribution = ExpressionDistribution::kPlausible;
   const Image* image;                // the render (colour; AOVs as RenderSetOptions::render)
   const float* oracle_xy;            // L (x, y) pixels
   const uint8_t* oracle_visibility;  // L flags
@@ -96,6 +111,8 @@ struct TrainLandmarksResult {
   std::string model_path, shape_model_path, model_hash;
   std::vector<std::string> part_model_paths;
   long model_bytes = 0;
+  // (distribution, renders), in the mix's order.
+  std::vector<std::pair<ExpressionDistribution, int>> renders_per_distribution;
 };
 
 TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& options);
