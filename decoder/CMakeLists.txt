@@ -22,6 +22,7 @@ add_library(ae_decoder
   texture_transform.cpp
   texture_basis.cpp
   decoder.cpp
+  lip_contact.cpp
   npy.cpp
   atomic_file.cpp
   coefficient_file.cpp

@@ -13,6 +13,8 @@
 
 #include <glm/glm.hpp>
 
+#include "decoder/lip_contact.h"
+
 namespace ae {
 
 // A float image in linear RGB, row-major, top row first (glTF UV (0,0) is the
@@ -108,6 +110,9 @@ struct Avatar {
   std::optional<Camera> camera;
   std::vector<Light> lights;
   std::vector<LandmarkAnchor> landmarks;
+  // Lip pairs and their contact step (extras.avatar_eval.lipContact); absent
+  // for avatars that declare none, which decode exactly as morph targets sum.
+  std::optional<LipContact> lip_contact;
 
   int coefficient_count() const { return static_cast<int>(coefficient_names.size()); }
   int triangle_count() const { return static_cast<int>(indices.size() / 3); }

@@ -67,6 +67,8 @@ Decoder::Decoder(const Avatar& avatar) : avatar_(avatar) {
   }
   for (size_t t = 0; t < used.size(); ++t)
     if (used[t]) basis_textures_.push_back(static_cast<int>(t));
+  if (avatar.lip_contact)
+    lip_contact_.emplace(*avatar.lip_contact, avatar.positions, avatar.indices);
 }
 
 void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std::string& context,
@@ -115,6 +117,8 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
       }
     }
   }
+
+  if (lip_contact_) lip_contact_->Apply(&frame->positions, &frame->normals);
 
   if (basis_textures_.empty()) return;
   if (frame->textures.size() != avatar_.textures.size()) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ class Decoder {
   //               touch, n0 bit-exactly elsewhere,
   //   textures  = clamp(tex0 + sum w_c dtex_c, 0, 1) over the basis layers'
   //               rectangles; textures no layer touches stay empty in the frame.
+  // Then, for an avatar with lip_contact, the lip contact step
+  // (LipContactStep::Apply) on positions and normals, before anything reads
+  // them (oracle, renderer, geometry metrics see the same contact).
   // Cost: O(vertices) copy plus O(non-zero targets' sizes), plus restoring the
   // rectangles of the layers applied last time and now (frame.applied_layers).
   // `count` must equal avatar.coefficient_count(); a mismatch or a non-finite
@@ -43,6 +47,7 @@ class Decoder {
   std::vector<std::vector<int>> layers_of_coefficient_;
   // Textures some basis layer changes (and that have pixels), ascending.
   std::vector<int> basis_textures_;
+  std::optional<LipContactStep> lip_contact_;
 };
 
 }  // namespace ae

@@ -1638,6 +1638,13 @@ class Loader {
         CheckAnchorPositions(*lms);
       }
     }
+    if (const json* lc = Find(*ae, "lipContact")) {
+      if (model_.asset.generator.rfind("gltfpack", 0) == 0)
+        Warn(root + ".lipContact: dropped: asset.generator '" + model_.asset.generator +
+             "' reorders vertices, so its vertex indices are no longer valid");
+      else
+        avatar_.lip_contact = ParseLipContact(*lc, root + ".lipContact");
+    }
     if (const json* tb = Find(*ae, "textureBasis"); tb && options_.load_texture_basis) {
       const std::string field = root + ".textureBasis";
       const json* uri = Find(*tb, "uri");
@@ -1653,6 +1660,86 @@ class Loader {
       avatar_.texture_basis =
           ReadTextureBasis(dir_ + UrlDecode(uri->get<std::string>()), avatar_, texture);
     }
+  }
+
+  // lipContact: vertex indices into the merged vertex list (Avatar::positions:
+  // scene nodes depth-first, each node's primitives in order, accessor order).
+  LipContact ParseLipContact(const json& j, const std::string& field) const {
+    if (!j.is_object()) Fail(field + ": not an object");
+    LipContact lc;
+    const long long nv = static_cast<long long>(avatar_.positions.size());
+    auto number = [&](const json* v, const std::string& f) -> double {
+      if (!v) Fail(f + ": missing");
+      if (!v->is_number() || !std::isfinite(v->get<double>()))
+        Fail(f + " " + v->dump() + ": not a finite number");
+      return v->get<double>();
+    };
+    auto integer = [&](const json& v, const std::string& f, long long lo, long long hi,
+                       const char* what) -> long long {
+      if (!v.is_number_integer()) Fail(f + " " + v.dump() + ": not an integer");
+      const long long x = v.get<long long>();
+      if (x < lo || x >= hi)
+        Fail(f + ": " + what + " " + std::to_string(x) + " outside [" + std::to_string(lo) + ", " +
+             std::to_string(hi) + ")");
+      return x;
+    };
+
+    const json* dir = Find(j, "direction");
+    if (!dir || !dir->is_array() || dir->size() != 3)
+      Fail(field + ".direction: expected an array of 3 numbers");
+    glm::dvec3 d;
+    for (int k = 0; k < 3; ++k)
+      d[k] = number(&(*dir)[k], field + ".direction[" + std::to_string(k) + "]");
+    const double len = glm::length(d);
+    if (std::abs(len - 1.0) > 1e-4)
+      Fail(field + ".direction " + dir->dump() + ": length " + std::to_string(len) +
+           ", expected a unit vector (within 1e-4)");
+    lc.direction = glm::vec3(d / len);
+
+    const double g0 = number(Find(j, "sealGap"), field + ".sealGap");
+    const double g1 = number(Find(j, "openGap"), field + ".openGap");
+    if (g0 < 0.0) Fail(field + ".sealGap " + std::to_string(g0) + ": must be >= 0 (metres)");
+    if (!(g0 < g1))
+      Fail(field + ".openGap " + std::to_string(g1) + ": must be greater than sealGap " +
+           std::to_string(g0));
+    lc.seal_gap = static_cast<float>(g0);
+    lc.open_gap = static_cast<float>(g1);
+
+    const json* pairs = Find(j, "pairs");
+    if (!pairs || !pairs->is_array() || pairs->empty())
+      Fail(field + ".pairs: missing, not an array or empty");
+    for (size_t i = 0; i < pairs->size(); ++i) {
+      const std::string f = field + ".pairs[" + std::to_string(i) + "]";
+      const json& e = (*pairs)[i];
+      if (!e.is_array() || e.size() != 2)
+        Fail(f + " " + e.dump() + ": expected [upper, lower] vertex indices");
+      std::array<uint32_t, 2> pr;
+      for (int k = 0; k < 2; ++k)
+        pr[k] = static_cast<uint32_t>(
+            integer(e[k], f + "[" + std::to_string(k) + "]", 0, nv, "vertex"));
+      if (pr[0] == pr[1])
+        Fail(f + ": upper and lower are the same vertex " + std::to_string(pr[0]));
+      lc.pairs.push_back(pr);
+    }
+
+    const json* inf = Find(j, "influence");
+    if (!inf || !inf->is_array()) Fail(field + ".influence: missing or not an array");
+    const long long np = static_cast<long long>(lc.pairs.size());
+    for (size_t i = 0; i < inf->size(); ++i) {
+      const std::string f = field + ".influence[" + std::to_string(i) + "]";
+      const json& e = (*inf)[i];
+      if (!e.is_array() || e.size() != 4)
+        Fail(f + " " + e.dump() + ": expected [vertex, pair, side, weight]");
+      LipInfluence in;
+      in.vertex = static_cast<uint32_t>(integer(e[0], f + "[0]", 0, nv, "vertex"));
+      in.pair = static_cast<uint32_t>(integer(e[1], f + "[1]", 0, np, "pair"));
+      in.side = static_cast<uint8_t>(integer(e[2], f + "[2]", 0, 2, "side (0 upper, 1 lower)"));
+      const double w = number(&e[3], f + "[3]");
+      if (w < 0.0 || w > 1.0) Fail(f + "[3]: weight " + std::to_string(w) + " outside [0, 1]");
+      in.weight = static_cast<float>(w);
+      lc.influence.push_back(in);
+    }
+    return lc;
   }
 
   // A landmark may carry `position`: its neutral world point in metres when

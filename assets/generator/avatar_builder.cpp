@@ -11,6 +11,10 @@ namespace ae::assets {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Lip contact seal / open gaps (metres), measured on the built-ins: see
+// decoder/README.md "Lip contact".
+constexpr double kLipSealGap = 0.0025;
+constexpr double kLipOpenGap = 0.005;
 
 // Rotation taking local -Z to `dir`.
 glm::dquat AimNegZ(const glm::dvec3& dir) {
@@ -178,6 +182,49 @@ std::vector<Anchor> PlaceLandmarks(const BuiltAvatar& a) {
   return out;
 }
 
+// Lip contact on the mouth slit: one pair per interior seam column (upper =
+// grid vertex, lower = its copy; the shared corner vertices never part). Each
+// pair moves the grid rows of its own column: above the seam (upper side)
+// with a Gaussian falloff of the rest distance from the seam vertex (sigma
+// kSigma, truncated below kTruncate), below it (lower side) by the rig's
+// mouthClose profile, so the lower lip seals and un-crosses as the rig's own
+// closing shape moves it (a narrower falloff leaves the rows below the seam
+// of a lower lip pushed through by mouthClose alone inside the upper lip).
+LipSeam MakeLipSeam(const SkinRig& rig) {
+  constexpr double kSigma = 0.003;  // metres
+  constexpr double kTruncate = 1e-3;
+  const Slit& s = rig.mouth();
+  LipSeam seam;
+  // The seam rows are one grid row (constant elevation) and the lips part
+  // along +Y (jawOpen, mouthLowerDown, mouthUpperUp), so the opening
+  // direction at rest is +Y.
+  seam.direction = {0.0, 1.0, 0.0};
+  seam.seal_gap = kLipSealGap;
+  seam.open_gap = kLipOpenGap;
+  for (int c = s.c0 + 1; c < s.c1; ++c) {
+    const int pair = static_cast<int>(seam.pairs.size());
+    const uint32_t up = s.upper[c - s.c0], lo = s.lower[c - s.c0];
+    seam.pairs.push_back({up, lo});
+    const glm::dvec3 at = rig.Base(up);
+    seam.influence.push_back({up, pair, 0, 1.0});
+    seam.influence.push_back({lo, pair, 1, 1.0});
+    for (int r = s.row + 1; r < rig.rows(); ++r) {
+      const uint32_t v = rig.GridVertex(r, c);
+      const double d = glm::length(rig.Base(v) - at);
+      const double w = std::exp(-0.5 * d * d / (kSigma * kSigma));
+      if (w < kTruncate) break;
+      seam.influence.push_back({v, pair, 0, w});
+    }
+    for (int r = s.row - 1; r >= 0; --r) {
+      const uint32_t v = rig.GridVertex(r, c);
+      const double w = rig.MouthCloseProfile(v);
+      if (w < kTruncate) break;
+      seam.influence.push_back({v, pair, 1, w});
+    }
+  }
+  return seam;
+}
+
 }  // namespace
 
 BuiltAvatar BuildAvatar(const Identity& id) {
@@ -192,6 +239,7 @@ BuiltAvatar BuildAvatar(const Identity& id) {
   const uint32_t cheek = a.skin->GridVertex(a.skin->eye(1).row - 8, a.skin->columns() * 3 / 4 - 12);
   a.surfaces.push_back(MakeEars(*a.head, a.surfaces[0].uvs[cheek]));
   a.landmarks = PlaceLandmarks(a);
+  a.lip_seam = MakeLipSeam(*a.skin);
 
   // Camera: frontal, slightly above eye height, looking slightly down at the
   // face centre; the head fills most of a 960x640 frame.

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -35,12 +36,28 @@ struct BuiltLight {
   double intensity = 1.0;
 };
 
+// The lip contact declaration (decoder/lip_contact.h) in surface-0 vertex
+// indices; gltf_export maps them to the file's merged vertex order.
+struct LipSeam {
+  struct Influence {
+    uint32_t vertex = 0;  // surface 0 vertex
+    int pair = 0;
+    int side = 0;  // 0 upper, 1 lower
+    double weight = 0.0;
+  };
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;  // (upper, lower) per interior seam column
+  std::vector<Influence> influence;
+  glm::dvec3 direction{0.0, 1.0, 0.0};
+  double seal_gap = 0.0, open_gap = 0.0;  // metres
+};
+
 struct BuiltAvatar {
   Identity identity;
   std::unique_ptr<HeadShape> head;
   std::unique_ptr<SkinRig> skin;  // kept for the texture painter
   std::vector<Surface> surfaces;  // [0] = head skin + lips
   std::vector<Anchor> landmarks;  // in LandmarkScheme() order
+  LipSeam lip_seam;
   NodePose camera;
   double yfov = 0.55;  // radians
   std::vector<BuiltLight> lights;

@@ -1,5 +1,6 @@
 #include "assets/generator/gltf_export.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -176,6 +177,10 @@ ExportStats WriteAvatarGltf(const std::string& dir, const BuiltAvatar& avatar) {
   // landmark (surface, triangle) -> (node, local triangle)
   std::map<std::pair<int, uint32_t>, std::pair<int, uint32_t>> tri_map;
 
+  // surface 0 vertex -> its copies in the merged vertex order the loader
+  // builds (nodes 0..kMaterialCount-1 in scene order, one primitive each).
+  std::vector<std::vector<uint32_t>> copies(avatar.surfaces[0].positions.size());
+
   tinygltf::Scene scene;
   scene.name = name;
   for (int mat = 0; mat < kMaterialCount; ++mat) {
@@ -213,6 +218,7 @@ ExportStats WriteAvatarGltf(const std::string& dir, const BuiltAvatar& avatar) {
       for (size_t k = 0; k < used.size(); ++k) {
         const uint32_t v = used[k];
         remap[v] = base + static_cast<int64_t>(k);
+        if (si == 0) copies[v].push_back(static_cast<uint32_t>(stats.vertices + base + k));
         for (int c = 0; c < 3; ++c) {
           pos.push_back(static_cast<float>(s.positions[v][c]));
           nrm.push_back(static_cast<float>(s.normals[v][c]));
@@ -347,6 +353,35 @@ ExportStats WriteAvatarGltf(const std::string& dir, const BuiltAvatar& avatar) {
       lms.emplace_back(std::move(o));
     }
     ae["landmarks"] = Value(std::move(lms));
+    {
+      const LipSeam& ls = avatar.lip_seam;
+      Value::Object lc;
+      lc["direction"] = Arr(Vec(ls.direction));
+      lc["sealGap"] = Value(ls.seal_gap);
+      lc["openGap"] = Value(ls.open_gap);
+      // A seam vertex may be in the skin and the lips meshes (near the
+      // corners); its copies move alike, the pair names the first.
+      auto first = [&](uint32_t v) {
+        if (copies[v].empty())
+          throw ae::InternalError(name + ": lip seam vertex " + std::to_string(v) +
+                                  " is in no mesh");
+        return static_cast<int>(copies[v][0]);
+      };
+      Value::Array pairs;
+      for (const auto& p : ls.pairs)
+        pairs.emplace_back(Value::Array{Value(first(p.first)), Value(first(p.second))});
+      lc["pairs"] = Value(std::move(pairs));
+      // Every copy of an influenced vertex moves (skin and lips meshes share
+      // the vermilion border), so no crack opens between them. Weights are
+      // rounded to 1e-6 to keep the file small.
+      Value::Array inf;
+      for (const auto& e : ls.influence)
+        for (uint32_t g : copies[e.vertex])
+          inf.emplace_back(Value::Array{Value(static_cast<int>(g)), Value(e.pair), Value(e.side),
+                                        Value(std::round(e.weight * 1e6) / 1e6)});
+      lc["influence"] = Value(std::move(inf));
+      ae["lipContact"] = Value(std::move(lc));
+    }
     Value::Object identity;
     identity["name"] = Value(name);
     identity["sex"] = Value(std::string(avatar.identity.female ? "female" : "male"));

@@ -299,10 +299,8 @@ glm::dvec3 SkinRig::Position(uint32_t vid, const double* w) const {
   glm::dvec3 d(0.0);
   const glm::dvec3 open = RotateX(p, pivot, kJawAngle) - p;
   d += w[kJawOpen] * wj * open;
-  if (lower && in_mouth) {
-    const double f = 1.0 - Smoothstep(0.0, 0.7 * id_.lower_lip_height + 0.004, -v);
-    d -= w[kMouthClose] * w[kJawOpen] * f * (wj - wu_m) * open;
-  }
+  if (lower && in_mouth)
+    d -= w[kMouthClose] * w[kJawOpen] * MouthCloseProfile(vid) * (wj - wu_m) * open;
   d += wj * glm::dvec3((w[kJawLeft] - w[kJawRight]) * 0.006, 0.0, w[kJawForward] * 0.005);
 
   if (front > 0.0) {
@@ -365,6 +363,15 @@ glm::dvec3 SkinRig::Position(uint32_t vid, const double* w) const {
          glm::dvec3(sgn * 0.0008, 0.0018, 0.0008);
   }
   return p + d;
+}
+
+double SkinRig::MouthCloseProfile(uint32_t vid) const {
+  const VertexInfo& vi = info_[vid];
+  if (vi.row < 0 || vi.row >= static_cast<int>(el_.size())) return 0.0;
+  const bool lower = vi.row < mouth_.row || (vi.row == mouth_.row && vi.side == -1);
+  if (!lower || std::abs(base_[vid].x / mouth_hw_) >= 1.0) return 0.0;
+  const double v = base_[vid].y - seam_y(vi.col);
+  return 1.0 - Smoothstep(0.0, 0.7 * id_.lower_lip_height + 0.004, -v);
 }
 
 Surface SkinRig::Build() {

@@ -57,6 +57,12 @@ class SkinRig {
   double UpperLipHeight(double x) const;
   double LowerLipHeight(double x) const;
 
+  // How much of the jaw's motion mouthClose cancels at vertex `v`: 1 on the
+  // lower lip seam, falling smoothly (C1) to 0 at 0.7 x the lower lip height
+  // + 4 mm below it; 0 off the lower lip. The lip contact's lower-side
+  // influence, so sealing moves the lower lip as the rig's closing shape does.
+  double MouthCloseProfile(uint32_t v) const;
+
   const HeadShape& head() const { return head_; }
 
  private:

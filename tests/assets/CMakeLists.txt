@@ -40,3 +40,9 @@ add_test(NAME verify_generated_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verify_generated_test.sh ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/tmp/verify_generated)
 set_tests_properties(verify_generated_test PROPERTIES LABELS fast)
+
+# Issue-18 lip contact bar: signed lip gaps on the decoded built-in avatars
+# (box corners and sweeps fast, ~4 s; the random draws slow, ~35 s).
+ae_add_test(NAME lip_contact_bar_test SOURCES lip_contact_bar_test.cpp LIBS ae_assets ae_decoder
+  SLOW_CASES "*QuietRandomSeal*:*NoCombinationCrosses*")
+add_dependencies(lip_contact_bar_test avatars)
