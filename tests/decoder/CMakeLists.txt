@@ -15,3 +15,6 @@ find_package(meshoptimizer REQUIRED)
 ae_add_test(NAME gltf_extensions_test SOURCES gltf_extensions_test.cpp
   LIBS ae_decoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer
   LABEL fast)
+# Lip contact step and its glTF declaration (extras.avatar_eval.lipContact).
+ae_add_test(NAME lip_contact_test SOURCES lip_contact_test.cpp
+  LIBS ae_decoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json LABEL fast)
