@@ -36,7 +36,7 @@ enum Factor : int {
 // jawOpen ratio (capture apps report mouthClose up to a little above
 // jawOpen while the lips meet).
 constexpr double kBilabialMinS = 0.08, kBilabialMaxS = 0.16;
-constexpr double kBilabialMinK = 0.7, kBilabialMaxK = 1.2;
+constexpr double kBilabialMinK = 0.8, kBilabialMaxK = 1.3;
 // Gaze: fixations are N(0, 0.22) horizontally and N(-0.2, 0.15) vertically
 // (a phone held below the eyes: eyeLookDown ~0.2 most of the time), plus a
 // drift of sd 0.02.
@@ -69,7 +69,7 @@ double BilabialEnvelope(double p) { return 0.5 * (1 - std::cos(2 * kPi * p)); }
 // mouthRollLower 0.19, mouthPucker 0.16 are the bases of symmetric terms;
 // jawOpen: talking N(0.25, 0.12), quiet N(0.035, 0.01) (0.02-0.05);
 // mouthClose quiet N(0.075, 0.02) (0.04-0.11); upperUp/lowerDown 0.085 with
-// sd 0.012, rising only with a wide jaw; the other bases put ~15 channels
+// sd ~0.01, rising a little only with a wide jaw; the other bases put ~15 channels
 // above 0.2 per frame (tests/assets/realistic_expressions_test.cpp).
 std::vector<float> Compose(const Latents& l) {
   const double* z = l.z;
@@ -136,10 +136,10 @@ std::vector<float> Compose(const Latents& l) {
           v = 0.24 + 0.09 * z[kPress] + 0.05 * n[c] + 0.25 * e;
           break;
         case kMouthLowerDownLeft:
-          v = 0.085 + 0.012 * n[c] + 0.3 * wide_jaw;
+          v = 0.085 + 0.008 * n[c] + 0.15 * wide_jaw;
           break;
         case kMouthUpperUpLeft:
-          v = 0.085 + 0.012 * n[c] + 0.15 * wide_jaw + 0.03 * z[kSneer];
+          v = 0.085 + 0.008 * n[c] + 0.08 * wide_jaw + 0.015 * z[kSneer];
           break;
         case kBrowDownLeft:
           v = 0.14 + 0.08 * z[kBrowLower] + 0.04 * n[c];
@@ -364,21 +364,25 @@ ExpressionTake RealisticExpressions::Generate(int frames, double fps, bool backg
         if (talking ? u < p_stop_talk : u < p_start_talk) talking = !talking;
       }
       talk += ((talking ? 1.0 : 0.0) - talk) * talk_alpha;
-      // Events advance; an idle track may start one.
+      // Events advance; a track idle since the last frame may start one (so
+      // two events never touch).
+      bool idle[2];
+      int i = 0;
       for (EventTrack* ev : {&bilabial, &blink}) {
+        idle[i++] = !ev->active;
         if (!ev->active) continue;
         ev->phase += ev->step;
         if (ev->phase >= 1) ev->active = false;
       }
       if (!background) {
-        if (!bilabial.active && talking && rng_.Uniform() < p_bilabial) {
+        if (idle[0] && talking && rng_.Uniform() < p_bilabial) {
           bilabial.active = true;
           bilabial.phase = 0;
           const double d = rng_.Uniform(kBilabialMinS, kBilabialMaxS);
           bilabial.step = dt / d;
           bilabial.k = rng_.Uniform(kBilabialMinK, kBilabialMaxK);
         }
-        if (!blink.active && rng_.Uniform() < p_blink) {
+        if (idle[1] && rng_.Uniform() < p_blink) {
           blink.active = true;
           blink.phase = 0;
           const double d = rng_.Uniform(o.blink_min_s, o.blink_max_s);

@@ -19,7 +19,7 @@
 // noise). On top: a quiet/talking state (jawOpen and mouthClose take the
 // state's terms, blended by a 0..1 talking weight), bilabial closures while
 // talking (jawOpen pulled to ~0.07 and mouthClose = k * jawOpen, k in
-// [0.7, 1.2], press raised), blinks (eyeBlink -> 1 along a 40% close / 60%
+// [0.8, 1.3], press raised), blinks (eyeBlink -> 1 along a 40% close / 60%
 // open sin^2 envelope), and conjugate gaze (eyeLook*: horizontal h > 0 =
 // subject's left, left eye Out + right eye In; vertical v > 0 up) that holds
 // a fixation and steps (saccades). The constants are in the .cpp with the

@@ -37,11 +37,24 @@ std::string Fmt(const char* f, double v) {
 
 std::string BenchLandmarksOptions::Validate() const {
   if (std::string p = set.Validate(); !p.empty()) return p;
+  if (distributions.empty()) return "distributions: empty: bench at least one distribution";
+  for (size_t i = 0; i < distributions.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (distributions[i] == distributions[j])
+        return std::string("distributions: ") + ExpressionDistributionName(distributions[i]) +
+               " appears twice";
   if (std::string p = face.Validate(); !p.empty()) return p;
   if (passes != 1 && passes != 2) return "passes = " + std::to_string(passes) + ": must be 1 or 2";
   if (std::string p = refine.Validate(); !p.empty()) return p;
   if (!(closure_px > 0)) return "closure_px = " + std::to_string(closure_px) + ": must be > 0";
   return "";
+}
+
+const BenchDistribution& BenchLandmarksResult::Of(ExpressionDistribution d) const {
+  for (const BenchDistribution& b : distributions)
+    if (b.distribution == d) return b;
+  throw UsageError(std::string("bench-landmarks: distribution ") + ExpressionDistributionName(d) +
+                   " was not benched");
 }
 
 BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
@@ -61,113 +74,149 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   const ShapeModel shape_model = ReadShapeModel(model + ".shape.npy");
 
   BenchLandmarksResult res;
-  Acc acc[2];
   const std::vector<std::string> names = {"jaw", "eyebrows", "eyes", "nose", "mouth", "all"};
   std::vector<float> det, ref;
-  const long total = static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size();
+  const long total =
+      static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size() * o.distributions.size();
+  long done = 0;
   std::unique_ptr<Progress> progress;
   if (!o.quiet) progress = std::make_unique<Progress>("bench-landmarks", total);
-  ForEachLabelledRender(o.set, [&](const LabelledRender& r) {
-    const int L = r.points;
-    det.resize(2 * L);
-    ref.resize(2 * L);
-    ++res.frames;
-    const bool oracle_closed = Closed(scheme.inner_lip_pairs, r.oracle_xy, o.closure_px);
-    res.oracle_closed += oracle_closed ? 1 : 0;
-    const bool found = detector.Detect(*r.image, det.data());
-    if (found) {
-      ++res.found;
-      const DetectorTimings& t = detector.last_timings();
-      res.face_ms += t.face_ms;
-      res.convert_ms += t.convert_ms;
-      res.fit_ms += t.fit_ms;
-      const auto t0 = Clock::now();
-      RefineShape(shape_model, o.refine, det.data(), L, ref.data());
-      const double rms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-      res.refine_ms += rms;
-      const double base_ms = t.face_ms + t.convert_ms + t.fit_ms;
-      acc[0].ms += base_ms;
-      acc[1].ms += base_ms + rms;
-      for (int v = 0; v < 2; ++v) {
-        const float* p = v == 0 ? det.data() : ref.data();
-        for (int i = 0; i < L; ++i) {
-          const double dx = p[2 * i] - r.oracle_xy[2 * i],
-                       dy = p[2 * i + 1] - r.oracle_xy[2 * i + 1];
-          const double d2 = dx * dx + dy * dy;
-          for (const std::string& reg : {scheme.landmark_regions[i], std::string("all")}) {
-            acc[v].sq[reg] += d2;
-            acc[v].dist[reg] += std::sqrt(d2);
-            acc[v].n[reg] += 1;
+  for (const ExpressionDistribution dist : o.distributions) {
+    const uint64_t k = static_cast<uint64_t>(dist);
+    RenderSetOptions set = o.set;
+    set.mix = {{dist, 1.0}};
+    set.expression_seed = o.set.expression_seed + k;
+    set.jitter_seed = o.set.jitter_seed + k;
+    BenchDistribution bd;
+    bd.distribution = dist;
+    bd.expression_seed = set.expression_seed;
+    bd.jitter_seed = set.jitter_seed;
+    Acc acc[2];
+    ForEachLabelledRender(set, [&](const LabelledRender& r) {
+      const int L = r.points;
+      det.resize(2 * L);
+      ref.resize(2 * L);
+      ++bd.frames;
+      const bool oracle_closed = Closed(scheme.inner_lip_pairs, r.oracle_xy, o.closure_px);
+      bd.oracle_closed += oracle_closed ? 1 : 0;
+      const bool found = detector.Detect(*r.image, det.data());
+      if (found) {
+        ++bd.found;
+        const DetectorTimings& t = detector.last_timings();
+        bd.face_ms += t.face_ms;
+        bd.convert_ms += t.convert_ms;
+        bd.fit_ms += t.fit_ms;
+        const auto t0 = Clock::now();
+        RefineShape(shape_model, o.refine, det.data(), L, ref.data());
+        const double rms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        bd.refine_ms += rms;
+        const double base_ms = t.face_ms + t.convert_ms + t.fit_ms;
+        acc[0].ms += base_ms;
+        acc[1].ms += base_ms + rms;
+        for (int v = 0; v < 2; ++v) {
+          const float* p = v == 0 ? det.data() : ref.data();
+          for (int i = 0; i < L; ++i) {
+            const double dx = p[2 * i] - r.oracle_xy[2 * i],
+                         dy = p[2 * i + 1] - r.oracle_xy[2 * i + 1];
+            const double d2 = dx * dx + dy * dy;
+            for (const std::string& reg : {scheme.landmark_regions[i], std::string("all")}) {
+              acc[v].sq[reg] += d2;
+              acc[v].dist[reg] += std::sqrt(d2);
+              acc[v].n[reg] += 1;
+            }
           }
+          const bool closed = Closed(scheme.inner_lip_pairs, p, o.closure_px);
+          if (closed && oracle_closed) ++acc[v].tp;
+          if (closed && !oracle_closed) ++acc[v].fp;
+          if (!closed && oracle_closed) ++acc[v].fn;
+          if (!closed && !oracle_closed) ++acc[v].tn;
         }
-        const bool closed = Closed(scheme.inner_lip_pairs, p, o.closure_px);
-        if (closed && oracle_closed) ++acc[v].tp;
-        if (closed && !oracle_closed) ++acc[v].fp;
-        if (!closed && oracle_closed) ++acc[v].fn;
-        if (!closed && !oracle_closed) ++acc[v].tn;
+      } else if (oracle_closed) {
+        // A missed face cannot report a closure: it counts against recall.
+        ++acc[0].fn;
+        ++acc[1].fn;
       }
-    } else if (oracle_closed) {
-      // A missed face cannot report a closure: it counts against recall.
-      ++acc[0].fn;
-      ++acc[1].fn;
+      if (progress) progress->Update(++done);
+    });
+    const double nf = std::max<long>(1, bd.found);
+    bd.face_ms /= nf, bd.convert_ms /= nf, bd.fit_ms /= nf, bd.refine_ms /= nf;
+    for (int v = 0; v < 2; ++v) {
+      BenchVariant b;
+      b.name = detector.id() + (v ? "+ceres" : "");
+      for (const auto& reg : names) {
+        const double n = std::max<long>(1, acc[v].n[reg]);
+        b.rmse[reg] = std::sqrt(acc[v].sq[reg] / n);
+        b.mean[reg] = acc[v].dist[reg] / n;
+      }
+      b.closure_tp = acc[v].tp, b.closure_fp = acc[v].fp, b.closure_fn = acc[v].fn,
+      b.closure_tn = acc[v].tn;
+      b.closure_precision = acc[v].tp + acc[v].fp ? double(acc[v].tp) / (acc[v].tp + acc[v].fp) : 0;
+      b.closure_recall = acc[v].tp + acc[v].fn ? double(acc[v].tp) / (acc[v].tp + acc[v].fn) : 0;
+      const double pr = b.closure_precision + b.closure_recall;
+      b.closure_f1 = pr > 0 ? 2 * b.closure_precision * b.closure_recall / pr : 0;
+      b.ms_per_frame = acc[v].ms / nf;
+      bd.variants.push_back(b);
     }
-    if (progress) progress->Update(res.frames);
-  });
+    res.distributions.push_back(bd);
+  }
   if (progress) progress->Finish();
-  const double nf = std::max<long>(1, res.found);
-  res.face_ms /= nf, res.convert_ms /= nf, res.fit_ms /= nf, res.refine_ms /= nf;
-  for (int v = 0; v < 2; ++v) {
-    BenchVariant b;
-    b.name = detector.id() + (v ? "+ceres" : "");
-    for (const auto& reg : names) {
-      const double n = std::max<long>(1, acc[v].n[reg]);
-      b.rmse[reg] = std::sqrt(acc[v].sq[reg] / n);
-      b.mean[reg] = acc[v].dist[reg] / n;
-    }
-    b.closure_tp = acc[v].tp, b.closure_fp = acc[v].fp, b.closure_fn = acc[v].fn,
-    b.closure_tn = acc[v].tn;
-    b.closure_precision = acc[v].tp + acc[v].fp ? double(acc[v].tp) / (acc[v].tp + acc[v].fp) : 0;
-    b.closure_recall = acc[v].tp + acc[v].fn ? double(acc[v].tp) / (acc[v].tp + acc[v].fn) : 0;
-    const double pr = b.closure_precision + b.closure_recall;
-    b.closure_f1 = pr > 0 ? 2 * b.closure_precision * b.closure_recall / pr : 0;
-    b.ms_per_frame = acc[v].ms / nf;
-    res.variants.push_back(b);
-  }
 
-  // The table.
+  // The tables: one section per distribution, then a summary.
   std::string t;
-  t += "bench-landmarks: " + std::to_string(res.frames) + " held-out renders (" +
-       std::to_string(o.set.avatars.size()) + " identities, expression seed " +
-       std::to_string(o.set.expression_seed) + ", jitter seed " +
-       std::to_string(o.set.jitter_seed) + "), model " + detector.model_hash() + ", evaluator " +
-       o.evaluator + "\n";
-  t += "face found: " + std::to_string(res.found) + " / " + std::to_string(res.frames) + " = " +
-       Fmt("%.2f%%", 100.0 * res.found / std::max<long>(1, res.frames)) + " (target >= 99%)\n";
-  t += "oracle lip closure: " + std::to_string(res.oracle_closed) + " closed / " +
-       std::to_string(res.frames - res.oracle_closed) + " open frames (" +
-       Fmt("%.1f%%", 100.0 * res.oracle_closed / std::max<long>(1, res.frames)) + " closed)\n\n";
-  t += "RMSE vs oracle, pixels (960x640), found frames, all landmarks of each region\n\n";
-  t += "| detector | jaw | eyebrows | eyes | nose | mouth | all | closure P | closure R | "
-       "closure F1 | ms/frame |\n";
+  std::string dist_names;
+  for (const BenchDistribution& bd : res.distributions)
+    dist_names +=
+        (dist_names.empty() ? "" : ", ") + std::string(ExpressionDistributionName(bd.distribution));
+  t += "bench-landmarks: model " + detector.model_hash() + ", evaluator " + o.evaluator + ", " +
+       std::to_string(o.set.avatars.size()) + " identities x " +
+       std::to_string(o.set.frames_per_avatar) + " held-out renders per distribution (" +
+       dist_names + ")\n";
+  for (const BenchDistribution& bd : res.distributions) {
+    t += "\n## " + std::string(ExpressionDistributionName(bd.distribution)) + ": " +
+         std::to_string(bd.frames) + " renders (expression seed " +
+         std::to_string(bd.expression_seed) + ", jitter seed " + std::to_string(bd.jitter_seed) +
+         ")\n\n";
+    t += "face found: " + std::to_string(bd.found) + " / " + std::to_string(bd.frames) + " = " +
+         Fmt("%.2f%%", 100.0 * bd.found / std::max<long>(1, bd.frames)) + " (target >= 99%)\n";
+    t += "oracle lip closure: " + std::to_string(bd.oracle_closed) + " closed / " +
+         std::to_string(bd.frames - bd.oracle_closed) + " open frames (" +
+         Fmt("%.1f%%", 100.0 * bd.oracle_closed / std::max<long>(1, bd.frames)) + " closed)\n\n";
+    t += "RMSE vs oracle, pixels (960x640), found frames, all landmarks of each region\n\n";
+    t += "| detector | jaw | eyebrows | eyes | nose | mouth | all | closure P | closure R | "
+         "closure F1 | ms/frame |\n";
+    t += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& b : bd.variants) {
+      t += "| " + b.name;
+      for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
+      t += " | " + Fmt("%.3f", b.closure_precision) + " | " + Fmt("%.3f", b.closure_recall) +
+           " | " + Fmt("%.3f", b.closure_f1) + " | " + Fmt("%.2f", b.ms_per_frame) + " |\n";
+    }
+    t += "| target | <= 3.0 | <= 1.5 | <= 1.0 | <= 1.0 | <= 1.5 | | | | >= 0.90 | <= 5 |\n\n";
+    t += "mean distance, pixels\n\n| detector | jaw | eyebrows | eyes | nose | mouth | all |\n"
+         "|---|---|---|---|---|---|---|\n";
+    for (const auto& b : bd.variants) {
+      t += "| " + b.name;
+      for (const auto& reg : names) t += " | " + Fmt("%.2f", b.mean.at(reg));
+      t += " |\n";
+    }
+    t += "\nper-frame cost, ms (one thread, mean over found frames): face " +
+         Fmt("%.2f", bd.face_ms) + ", crop sRGB encode " + Fmt("%.2f", bd.convert_ms) +
+         ", facemark fit " + Fmt("%.2f", bd.fit_ms) + ", ceres refine " +
+         Fmt("%.2f", bd.refine_ms) + "\n";
+  }
+  t += "\n## summary: RMSE vs oracle (px) per distribution\n\n";
+  t += "| distribution | detector | jaw | eyebrows | eyes | nose | mouth | all | closure F1 | "
+       "oracle closed | face found |\n";
   t += "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& b : res.variants) {
-    t += "| " + b.name;
-    for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
-    t += " | " + Fmt("%.3f", b.closure_precision) + " | " + Fmt("%.3f", b.closure_recall) + " | " +
-         Fmt("%.3f", b.closure_f1) + " | " + Fmt("%.2f", b.ms_per_frame) + " |\n";
+  for (const BenchDistribution& bd : res.distributions) {
+    for (const auto& b : bd.variants) {
+      t += "| " + std::string(ExpressionDistributionName(bd.distribution)) + " | " + b.name;
+      for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
+      t += " | " + Fmt("%.3f", b.closure_f1) + " | " +
+           Fmt("%.1f%%", 100.0 * bd.oracle_closed / std::max<long>(1, bd.frames)) + " | " +
+           Fmt("%.1f%%", 100.0 * bd.found / std::max<long>(1, bd.frames)) + " |\n";
+    }
   }
-  t += "| target | <= 3.0 | <= 1.5 | <= 1.0 | <= 1.0 | <= 1.5 | | | | >= 0.90 | <= 5 |\n\n";
-  t += "mean distance, pixels\n\n| detector | jaw | eyebrows | eyes | nose | mouth | all |\n"
-       "|---|---|---|---|---|---|---|\n";
-  for (const auto& b : res.variants) {
-    t += "| " + b.name;
-    for (const auto& reg : names) t += " | " + Fmt("%.2f", b.mean.at(reg));
-    t += " |\n";
-  }
-  t += "\nper-frame cost, ms (one thread, mean over found frames): face " +
-       Fmt("%.2f", res.face_ms) + ", crop sRGB encode " + Fmt("%.2f", res.convert_ms) +
-       ", facemark fit " + Fmt("%.2f", res.fit_ms) + ", ceres refine " +
-       Fmt("%.2f", res.refine_ms) + "\n";
   res.table = t;
   return res;
 }

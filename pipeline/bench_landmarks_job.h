@@ -1,17 +1,22 @@
-// `avatar-eval bench-landmarks`: how good the image landmarks are. Renders a
-// held-out synthetic set (expression and jitter seeds the training default
-// does not use; all built-in identities), runs the image detector with and
-// without the Ceres refinement, and compares both with the oracle:
+// `avatar-eval bench-landmarks`: how good the image landmarks are. For each
+// expression distribution asked for (plausible, random, realistic:
+// assets/expression_distribution.h; all three by default) renders a held-out
+// synthetic set (expression and jitter seeds the training default does not
+// use, one pair per distribution; all built-in identities), runs the image
+// detector with and without the Ceres refinement, and compares both with the
+// oracle, per distribution:
 //   RMSE per region (px, over found frames and every landmark of the region),
 //   lip-closure agreement (closed = every inner-lip pair within closure_px;
 //   precision / recall / F1 of image closure against oracle closure),
-//   face-found rate and per-frame cost on one core.
+//   the oracle's closed-frame fraction, face-found rate and per-frame cost
+//   on one core.
 #pragma once
 
 #include <map>
 #include <string>
 #include <vector>
 
+#include "assets/expression_distribution.h"
 #include "landmarks/detector.h"
 #include "landmarks/shape_model.h"
 #include "pipeline/train_landmarks_job.h"
@@ -19,6 +24,11 @@
 namespace ae {
 
 struct BenchLandmarksOptions {
+  // Avatars, frames per avatar (per distribution), render and jitter
+  // settings. set.mix is not used: each distribution renders alone, with
+  // seeds set.expression_seed + k and set.jitter_seed + k for the k-th
+  // distribution of the enum (plausible 1001 / 2002 as before the
+  // distributions existed, random 1002 / 2003, realistic 1003 / 2004).
   RenderSetOptions set = [] {
     RenderSetOptions s;
     s.frames_per_avatar = 334;  // 3 identities -> 1002 frames
@@ -26,6 +36,8 @@ struct BenchLandmarksOptions {
     s.jitter_seed = 2002;
     return s;
   }();
+  // Benched one after the other, in this order; no distribution twice.
+  std::vector<ExpressionDistribution> distributions = AllExpressionDistributions();
   std::string model;  // empty = DefaultLandmarkModelPath()
   FaceFinderOptions face;
   int passes = 1;                    // DetectorOptions::passes
@@ -47,13 +59,23 @@ struct BenchVariant {
   double ms_per_frame = 0;  // detection (+ refinement), one thread
 };
 
-struct BenchLandmarksResult {
+// The bench of one distribution.
+struct BenchDistribution {
+  ExpressionDistribution distribution = ExpressionDistribution::kPlausible;
+  uint64_t expression_seed = 0, jitter_seed = 0;
   long frames = 0;
   long found = 0;
   long oracle_closed = 0;                                         // frames the oracle calls closed
   double face_ms = 0, convert_ms = 0, fit_ms = 0, refine_ms = 0;  // means over found frames
   std::vector<BenchVariant> variants;
-  std::string table;  // the readable table (markdown), ends with a newline
+};
+
+struct BenchLandmarksResult {
+  std::vector<BenchDistribution> distributions;  // in BenchLandmarksOptions::distributions order
+  std::string table;  // the readable tables (markdown), ends with a newline
+
+  // The bench of `d`; throws ae::Error(kUsage) when it was not benched.
+  const BenchDistribution& Of(ExpressionDistribution d) const;
 };
 
 BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& options);

@@ -193,9 +193,17 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--model", bench.model, "Model (default: the installed one)");
   bench_cmd->add_option("--frames-per-avatar", bench.set.frames_per_avatar, "Renders per avatar")
       ->capture_default_str();
-  bench_cmd->add_option("--expression-seed", bench.set.expression_seed, "Expression sampler seed")
+  std::vector<std::string> bench_distributions;
+  bench_cmd->add_option("--distribution", bench_distributions,
+                        "plausible, random or realistic (repeatable; default: all three)");
+  bench_cmd
+      ->add_option("--expression-seed", bench.set.expression_seed,
+                   "Expression seed of the first distribution (the k-th of plausible, random, "
+                   "realistic uses this + k)")
       ->capture_default_str();
-  bench_cmd->add_option("--jitter-seed", bench.set.jitter_seed, "Pose/lighting jitter seed")
+  bench_cmd
+      ->add_option("--jitter-seed", bench.set.jitter_seed,
+                   "Pose/lighting jitter seed (+ k for the k-th distribution)")
       ->capture_default_str();
   bench_cmd->add_option("--passes", bench.passes, "Facemark passes (1 or 2)")
       ->capture_default_str();
@@ -480,6 +488,11 @@ int main(int argc, char** argv) {
                    r.render_seconds, r.train_seconds);
     } else if (*bench_cmd) {
       bench.parts = !bench_no_parts;
+      if (!bench_distributions.empty()) {
+        bench.distributions.clear();
+        for (const std::string& d : bench_distributions)
+          bench.distributions.push_back(ae::ParseExpressionDistribution(d, "--distribution"));
+      }
       std::cout << ae::RunBenchLandmarksJob(bench).table;
     } else if (*score_cmd) {
       score.refine = !score_no_refine;

@@ -2,6 +2,12 @@
 ae_add_test(NAME assets_library_test SOURCES assets_library_test.cpp LIBS ae_assets)
 add_dependencies(assets_library_test avatars)
 
+# The expression distributions (plausible, random, realistic) and the
+# realistic model against issue 18's capture statistics.
+ae_add_test(NAME expression_distribution_test SOURCES expression_distribution_test.cpp
+  LIBS ae_assets)
+ae_add_test(NAME realistic_expressions_test SOURCES realistic_expressions_test.cpp LIBS ae_assets)
+
 ae_add_test(NAME builtin_avatar_test SOURCES builtin_avatar_test.cpp
   LIBS ae_assets ae_render nlohmann_json::nlohmann_json)
 add_dependencies(builtin_avatar_test avatars)

@@ -1,6 +1,8 @@
 // ae_assets: built-in names, path resolution and the expression sampler.
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -56,6 +58,25 @@ TEST(ExpressionSampler, UniformIsTheTop53BitsOfMt19937_64) {
   // (the standard's default seed).
   ExpressionSampler s(5489);
   EXPECT_EQ(s.Uniform(), static_cast<double>(14514284786278117030ull >> 11) / 9007199254740992.0);
+}
+
+TEST(ExpressionSampler, NormalIsBoxMullerOnTwoUniforms) {
+  // std::mt19937_64's outputs are fixed by the standard; the mapping is ours.
+  std::mt19937_64 e(5489);
+  const double u1 = static_cast<double>(e() >> 11) / 9007199254740992.0;
+  const double u2 = static_cast<double>(e() >> 11) / 9007199254740992.0;
+  ExpressionSampler s(5489);
+  EXPECT_EQ(s.Normal(),
+            std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(6.283185307179586476925 * u2));
+  double sum = 0, sum2 = 0;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    const double g = s.Normal();
+    sum += g;
+    sum2 += g * g;
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(sum2 / n, 1.0, 0.02);
 }
 
 TEST(ExpressionSampler, DeterministicForASeed) {

@@ -1,7 +1,9 @@
 // The shipped image landmark model against the oracle on the held-out bench
-// set (`avatar-eval bench-landmarks` defaults: 1,002 renders of all three
-// identities, seeds training does not use): the issue-4 accuracy bar, for the
-// default detector (with the Ceres refinement). Speed is the benchmark's job.
+// sets (`avatar-eval bench-landmarks` defaults: 1,002 renders of all three
+// identities per distribution, seeds training does not use), for the default
+// detector (with the Ceres refinement): the issue-4 bar on the plausible
+// distribution, issue 12's on the random one, issue 18's on the realistic
+// one. Speed is the benchmark's job.
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -12,29 +14,65 @@
 namespace ae {
 namespace {
 
-TEST(LandmarkAccuracyTest, HeldOutBenchMeetsTheBar) {
+// The default detector's variant (with the Ceres refinement).
+const BenchVariant& Refined(const BenchDistribution& d, const std::string& table) {
+  for (const BenchVariant& v : d.variants)
+    if (v.name.size() > 6 && v.name.compare(v.name.size() - 6, 6, "+ceres") == 0) return v;
+  ADD_FAILURE() << "no +ceres variant\n" << table;
+  return d.variants.at(0);
+}
+
+BenchLandmarksResult Bench(ExpressionDistribution d) {
   const std::string model = DefaultLandmarkModelPath();
-  ASSERT_TRUE(std::filesystem::exists(model))
+  EXPECT_TRUE(std::filesystem::exists(model))
       << model << " missing: the `landmark_model` build target installs it";
   BenchLandmarksOptions b;
   b.quiet = true;
+  b.distributions = {d};
   const BenchLandmarksResult r = RunBenchLandmarksJob(b);
   std::printf("%s", r.table.c_str());
+  return r;
+}
+
+TEST(LandmarkAccuracyTest, HeldOutBenchMeetsTheBar) {
+  const BenchLandmarksResult res = Bench(ExpressionDistribution::kPlausible);
+  const BenchDistribution& r = res.Of(ExpressionDistribution::kPlausible);
   ASSERT_GE(r.frames, 1000);
   EXPECT_GE(r.found, 0.99 * r.frames);
   // Both closed and open frames make up at least 20% of the set.
   EXPECT_GE(r.oracle_closed, 0.2 * r.frames);
   EXPECT_GE(r.frames - r.oracle_closed, 0.2 * r.frames);
-  const BenchVariant* refined = nullptr;
-  for (const BenchVariant& v : r.variants)
-    if (v.name.size() > 6 && v.name.compare(v.name.size() - 6, 6, "+ceres") == 0) refined = &v;
-  ASSERT_NE(refined, nullptr) << r.table;
-  EXPECT_LE(refined->rmse.at("mouth"), 1.5);
-  EXPECT_LE(refined->rmse.at("eyes"), 1.0);
-  EXPECT_LE(refined->rmse.at("eyebrows"), 1.5);
-  EXPECT_LE(refined->rmse.at("nose"), 1.0);
-  EXPECT_LE(refined->rmse.at("jaw"), 3.0);
-  EXPECT_GE(refined->closure_f1, 0.90);
+  const BenchVariant& refined = Refined(r, res.table);
+  EXPECT_LE(refined.rmse.at("mouth"), 1.5);
+  EXPECT_LE(refined.rmse.at("eyes"), 1.0);
+  EXPECT_LE(refined.rmse.at("eyebrows"), 1.5);
+  EXPECT_LE(refined.rmse.at("nose"), 1.0);
+  EXPECT_LE(refined.rmse.at("jaw"), 3.0);
+  EXPECT_GE(refined.closure_f1, 0.90);
+}
+
+// Issue 12: independent random, noisy and over-driven combinations.
+TEST(LandmarkAccuracyTest, RandomDistributionMeetsTheBar) {
+  const BenchLandmarksResult res = Bench(ExpressionDistribution::kRandom);
+  const BenchDistribution& r = res.Of(ExpressionDistribution::kRandom);
+  ASSERT_GE(r.frames, 1000);
+  EXPECT_GE(r.found, 0.99 * r.frames);
+  const BenchVariant& refined = Refined(r, res.table);
+  EXPECT_LE(refined.rmse.at("mouth"), 2.0);
+  EXPECT_LE(refined.rmse.at("all"), 2.0);
+}
+
+// Issue 18: capture-like motion (the bar is on every built-in avatar; the
+// bench pools them).
+TEST(LandmarkAccuracyTest, RealisticDistributionMeetsTheBar) {
+  const BenchLandmarksResult res = Bench(ExpressionDistribution::kRealistic);
+  const BenchDistribution& r = res.Of(ExpressionDistribution::kRealistic);
+  ASSERT_GE(r.frames, 1000);
+  EXPECT_GE(r.found, 0.99 * r.frames);
+  const BenchVariant& refined = Refined(r, res.table);
+  EXPECT_LE(refined.rmse.at("mouth"), 1.5);
+  EXPECT_LE(refined.rmse.at("all"), 1.5);
+  EXPECT_GE(refined.closure_f1, 0.90);
 }
 
 }  // namespace

@@ -115,17 +115,61 @@ TEST(LandmarksJobTest, TrainThenDetectOnImagesThenBench) {
   EXPECT_EQ(lm.found[1], 1);
   EXPECT_TRUE(std::isfinite(lm.x(1, 50)));
 
+  // The default mix (0.4 / 0.3 / 0.3) on 4 frames: 1.6 / 1.2 / 1.2 -> 2 / 1 / 1.
+  ASSERT_EQ(tr.renders_per_distribution.size(), 3u);
+  EXPECT_EQ(tr.renders_per_distribution[0], std::make_pair(ExpressionDistribution::kPlausible, 2));
+  EXPECT_EQ(tr.renders_per_distribution[1], std::make_pair(ExpressionDistribution::kRandom, 1));
+  EXPECT_EQ(tr.renders_per_distribution[2], std::make_pair(ExpressionDistribution::kRealistic, 1));
+
+  // The bench: every distribution by default, each with its own seeds.
   BenchLandmarksOptions b;
   b.set.avatars = {"lukas"};
   b.set.frames_per_avatar = 2;
   b.model = tr.model_path;
   b.quiet = true;
   const BenchLandmarksResult br = RunBenchLandmarksJob(b);
-  EXPECT_EQ(br.frames, 2);
-  ASSERT_EQ(br.variants.size(), 2u);
-  EXPECT_EQ(br.variants[1].name, "haar+kazemi+parts+ceres");
+  ASSERT_EQ(br.distributions.size(), 3u);
+  const char* names[] = {"plausible", "random", "realistic"};
+  for (int k = 0; k < 3; ++k) {
+    const BenchDistribution& d = br.distributions[k];
+    EXPECT_EQ(d.distribution, AllExpressionDistributions()[k]);
+    EXPECT_EQ(&br.Of(d.distribution), &d);
+    EXPECT_EQ(d.frames, 2);
+    EXPECT_EQ(d.expression_seed, 1001u + k);
+    EXPECT_EQ(d.jitter_seed, 2002u + k);
+    EXPECT_GE(d.oracle_closed, 0);
+    EXPECT_LE(d.oracle_closed, 2);
+    ASSERT_EQ(d.variants.size(), 2u);
+    EXPECT_EQ(d.variants[1].name, "haar+kazemi+parts+ceres");
+    if (d.found > 0) {
+      EXPECT_GT(d.variants[0].rmse.at("mouth"), 0.0);
+    }
+    const std::string section = std::string("## ") + names[k] + ": 2 renders (expression seed " +
+                                std::to_string(1001 + k) + ", jitter seed " +
+                                std::to_string(2002 + k) + ")";
+    EXPECT_NE(br.table.find(section), std::string::npos) << br.table;
+    EXPECT_NE(br.table.find(std::string("| ") + names[k] + " | haar+kazemi+parts+ceres |"),
+              std::string::npos)
+        << br.table;
+  }
   EXPECT_NE(br.table.find("| haar+kazemi+parts |"), std::string::npos) << br.table;
-  EXPECT_GT(br.variants[0].rmse.at("mouth"), 0.0);
+  // The random and realistic sets are other renders than the plausible one.
+  EXPECT_NE(br.distributions[0].variants[0].rmse, br.distributions[1].variants[0].rmse);
+  EXPECT_NE(br.distributions[0].variants[0].rmse, br.distributions[2].variants[0].rmse);
+
+  // One distribution alone gives the numbers it has beside the others.
+  b.distributions = {ExpressionDistribution::kRealistic};
+  const BenchLandmarksResult one = RunBenchLandmarksJob(b);
+  ASSERT_EQ(one.distributions.size(), 1u);
+  EXPECT_EQ(one.distributions[0].variants[1].rmse, br.distributions[2].variants[1].rmse);
+  EXPECT_EQ(one.distributions[0].oracle_closed, br.distributions[2].oracle_closed);
+  EXPECT_EQ(one.table.find("## plausible"), std::string::npos) << one.table;
+  EXPECT_THROW(one.Of(ExpressionDistribution::kPlausible), Error);
+
+  b.distributions = {ExpressionDistribution::kRandom, ExpressionDistribution::kRandom};
+  EXPECT_NE(b.Validate().find("distributions: random appears twice"), std::string::npos);
+  b.distributions.clear();
+  EXPECT_NE(b.Validate().find("distributions: empty"), std::string::npos);
 }
 
 }  // namespace
