@@ -8,6 +8,8 @@
 #include "assets/builtin.h"
 #include "decoder/error.h"
 #include "landmarks/scheme.h"
+#include "metrics/frame_record.h"
+#include "pipeline/frame_landmarks.h"
 #include "pipeline/landmarks_job.h"
 #include "pipeline/progress.h"
 
@@ -21,10 +23,14 @@ struct Acc {
   double ms = 0;
 };
 
-bool Closed(const std::vector<std::pair<int, int>>& pairs, const float* xy, float tol) {
-  for (const auto& [u, l] : pairs)
-    if (std::hypot(xy[2 * u] - xy[2 * l], xy[2 * u + 1] - xy[2 * l + 1]) > tol) return false;
-  return true;
+// The closure rule `score` applies (metrics/frame_record.h LipGap: the
+// largest signed inner-lip gap along the nose-to-mouth direction, crossed
+// lips closed); an undetermined gap (NaN: a lip point invisible) is open.
+bool Closed(const LandmarkRegions& regions, const float* xy, const uint8_t* vis, float tol) {
+  LandmarkFrame f;
+  f.xy = xy;
+  f.visibility = vis;
+  return LipGap(regions, f) <= tol;
 }
 
 std::string Fmt(const char* f, double v) {
@@ -64,6 +70,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   // All built-ins share the committed scheme; the render set checks each
   // avatar against its own scheme file too.
   const LandmarkScheme scheme = LoadLandmarkScheme(AssetDir() + "/avatars/landmark_scheme.json");
+  const LandmarkRegions regions = MetricRegionsOf(scheme);
   DetectorOptions dopt;
   dopt.model = model;
   dopt.face = o.face;
@@ -76,6 +83,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   BenchLandmarksResult res;
   const std::vector<std::string> names = {"jaw", "eyebrows", "eyes", "nose", "mouth", "all"};
   std::vector<float> det, ref;
+  std::vector<uint8_t> all_visible;  // the image detector reports every point
   const long total =
       static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size() * o.distributions.size();
   long done = 0;
@@ -96,8 +104,9 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
       const int L = r.points;
       det.resize(2 * L);
       ref.resize(2 * L);
+      all_visible.assign(L, 1);
       ++bd.frames;
-      const bool oracle_closed = Closed(scheme.inner_lip_pairs, r.oracle_xy, o.closure_px);
+      const bool oracle_closed = Closed(regions, r.oracle_xy, r.oracle_visibility, o.closure_px);
       bd.oracle_closed += oracle_closed ? 1 : 0;
       const bool found = detector.Detect(*r.image, det.data());
       if (found) {
@@ -125,7 +134,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
               acc[v].n[reg] += 1;
             }
           }
-          const bool closed = Closed(scheme.inner_lip_pairs, p, o.closure_px);
+          const bool closed = Closed(regions, p, all_visible.data(), o.closure_px);
           if (closed && oracle_closed) ++acc[v].tp;
           if (closed && !oracle_closed) ++acc[v].fp;
           if (!closed && oracle_closed) ++acc[v].fn;

@@ -6,8 +6,9 @@
 // detector with and without the Ceres refinement, and compares both with the
 // oracle, per distribution:
 //   RMSE per region (px, over found frames and every landmark of the region),
-//   lip-closure agreement (closed = every inner-lip pair within closure_px;
-//   precision / recall / F1 of image closure against oracle closure),
+//   lip-closure agreement (closed = the mouth's opening, `score`'s rule:
+//   metrics/frame_record.h LipGap <= closure_px; precision / recall / F1 of
+//   image closure against oracle closure),
 //   the oracle's closed-frame fraction, face-found rate and per-frame cost
 //   on one core.
 #pragma once
