@@ -198,12 +198,11 @@ int main(int argc, char** argv) {
                         "plausible, random or realistic (repeatable; default: all three)");
   bench_cmd
       ->add_option("--expression-seed", bench.set.expression_seed,
-                   "Expression seed of the first distribution (the k-th of plausible, random, "
-                   "realistic uses this + k)")
+                   "Expression seed of plausible (random: this + 1, realistic: this + 2)")
       ->capture_default_str();
   bench_cmd
       ->add_option("--jitter-seed", bench.set.jitter_seed,
-                   "Pose/lighting jitter seed (+ k for the k-th distribution)")
+                   "Pose/lighting jitter seed of plausible (random + 1, realistic + 2)")
       ->capture_default_str();
   bench_cmd->add_option("--passes", bench.passes, "Facemark passes (1 or 2)")
       ->capture_default_str();
