@@ -70,6 +70,7 @@ struct RenderSetOptions {
 struct LabelledRender {
   int avatar = 0;  // index into RenderSetOptions::avatars
   int frame = 0;   // 0 .. frames_per_avatar-1
+  // The distribution the frame's expression was drawn from (options.mix).
   ExpressionDistribution distribution = ExpressionDistribution::kPlausible;
   const Image* image;                // the render (colour; AOVs as RenderSetOptions::render)
   const float* oracle_xy;            // L (x, y) pixels
