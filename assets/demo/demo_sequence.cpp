@@ -10,6 +10,7 @@
 #include "assets/demo/demo_rng.h"
 #include "assets/demo/face_behaviours.h"
 #include "assets/demo/speech_curves.h"
+#include "assets/realistic_expressions.h"
 #include "decoder/error.h"
 
 namespace ae::demo {
@@ -17,6 +18,8 @@ namespace {
 
 constexpr int kCount = ae::assets::kArkitCount;
 constexpr int kSamplesPerFrame = kDemoAudioRate / kDemoFps;
+// Mixed into the script seed for the background activation stream.
+constexpr uint64_t kBackgroundSeed = 0x6261636b67726e64ULL;  // "backgrnd"
 
 struct PlacedUtterance {
   std::string text;
@@ -142,9 +145,20 @@ DemoSequence BuildDemoSequence(const Script& script, EspeakSynthesizer& synth) {
   seq.avatar = script.avatar;
   seq.task = script.task;
   seq.frames = frames;
+  // The small activations real captures always carry (issue 18: ~15
+  // channels above 0.2, shrug/roll/pucker, quiet jaw with mouthClose beside
+  // it), from their own stream so the behaviours above keep their draws.
+  RealisticExpressions capture_like(script.seed ^ kBackgroundSeed);
+  const std::vector<float> background = capture_like.Background(frames, kDemoFps);
+  // In speech the speech curves own the jaw: the background's quiet jawOpen
+  // and mouthClose are added outside utterances only.
   seq.gt.resize(layer.size());
-  for (size_t i = 0; i < layer.size(); ++i)
-    seq.gt[i] = std::clamp(speech.coeffs[i] + layer[i], 0.0f, 1.0f);
+  for (size_t i = 0; i < layer.size(); ++i) {
+    const int c = static_cast<int>(i % kCount);
+    const bool jaw = c == ae::assets::kJawOpen || c == ae::assets::kMouthClose;
+    const float b = jaw && speech.speech[i / kCount] != 0 ? 0.0f : background[i];
+    seq.gt[i] = std::clamp(speech.coeffs[i] + layer[i] + b, 0.0f, 1.0f);
+  }
   ApplyClosure(speech.closure, seq.gt);
   seq.audio = std::move(audio);
   for (int f = 0; f < frames; ++f) {

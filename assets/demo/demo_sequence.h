@@ -31,7 +31,9 @@ struct DemoSequence {
 // their audio, rounded up to 10 ms), pads with silence to
 // max(kMinFrames, end + 0.4 s), and layers: speech curves (speech_curves.h),
 // smiles, laughter, brow raises, silent mouth movements, blinks and gaze
-// (face_behaviours.h), clamped to [0, 1], then the bilabial closures.
+// (face_behaviours.h) and the capture-like background activation
+// (RealisticExpressions::Background, seeded from the script), clamped to
+// [0, 1], then the bilabial closures.
 DemoSequence BuildDemoSequence(const Script& script, EspeakSynthesizer& synth);
 
 }  // namespace ae::demo

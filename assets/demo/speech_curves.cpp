@@ -22,9 +22,12 @@ constexpr double kThetaAnticipation = 1.0 / 30.0;  // per ms
 constexpr double kThetaCarryOver = 1.0 / 22.0;     // per ms
 constexpr double kReachMs = 400.0;                 // dominance beyond this is < 1e-5
 constexpr int kLongSilenceMs = 600;
-// Inside utterances the lips stay >= ~3.5 px apart except on the bilabials,
-// also where an utterance-final consonant blends into the closed neutral.
-constexpr float kMinSpeechJaw = 0.045f;
+// Inside utterances the lips stay open except on the bilabials, also where
+// an utterance-final consonant blends into the closed neutral. The built-in
+// avatars' lip contact (decoder/lip_contact.h: seal below 2.5 mm, identity
+// above 5 mm) seals raw openings under ~3.1 mm; jawOpen 0.15 alone opens the
+// lips ~3.4 mm raw, ~1.1 mm (~3.8 px) after the contact step.
+constexpr float kMinSpeechJaw = 0.15f;
 
 struct VisemeSpec {
   Viseme viseme;

@@ -16,11 +16,12 @@
 // sigma 2 frames).
 //
 // Silences: pause phonemes and gaps between utterances shorter than 600 ms
-// are a rest with the lips slightly parted (jawOpen 0.09, ~4-7 px lip gap on
-// the built-in avatars); longer silences are the neutral face, lips closed.
-// Inside an utterance (first to last phone) jawOpen is at least 0.045 (a
-// 3.5 px lip gap) except on bilabial closures, so the lips are closed in
-// speech exactly on the intended closures.
+// are a rest with the jaw slightly dropped (jawOpen 0.09; the built-in
+// avatars' lip contact keeps such small openings sealed); longer silences are
+// the neutral face, lips closed. Inside an utterance (first to last phone)
+// jawOpen is at least 0.15 (about 1.1 mm, 3.8 px, of opening after the lip
+// contact step) except on bilabial closures, so the lips are closed in speech
+// on the intended closures.
 //
 // Bilabial closures (p, b, m): the frames whose centre lies in a bilabial
 // segment have closure weight 1 and get mouthClose = jawOpen with every

@@ -1,5 +1,6 @@
 // The demo data the build generated into <build>/assets/demo (ae_make_demo):
 // shapes, ranges, audio, phoneme records, closures and the manifest.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -110,6 +111,28 @@ TEST(DemoData, SequencesAreLongFiniteAndInRange) {
         EXPECT_EQ(p.data, gt.data) << id;
       }
     }
+  }
+}
+
+// Issue 18: the GT carries the small activations real captures always have,
+// not clean curves over a neutral face.
+TEST(DemoData, GroundTruthCarriesCaptureLikeBackground) {
+  const nlohmann::json manifest = Manifest();
+  for (const auto& s : manifest["sequences"]) {
+    const std::string id = s["id"];
+    const ae::NpyArray gt =
+        ae::ReadCoefficientSequence((kDemo / s["gt"].get<std::string>()).string());
+    const size_t rows = gt.rows();
+    std::vector<float> shrug(rows);
+    long active = 0;
+    for (size_t f = 0; f < rows; ++f) {
+      const float* row = &gt.data[f * kArkitCount];
+      shrug[f] = row[kMouthShrugUpper];
+      for (int k = 0; k < kArkitCount; ++k) active += row[k] > 0.2f;
+    }
+    std::nth_element(shrug.begin(), shrug.begin() + rows / 2, shrug.end());
+    EXPECT_GE(shrug[rows / 2], 0.3f) << id << ": mouthShrugUpper median";
+    EXPECT_GE(static_cast<double>(active) / rows, 8.0) << id << ": channels above 0.2 per frame";
   }
 }
 
