@@ -71,7 +71,7 @@ endfunction()
 set(AE_AVATAR_NAMES amara kenji lukas)
 set(AE_AVATAR_OUTPUTS ${AE_ASSET_BUILD_DIR}/avatars/landmark_scheme.json)
 foreach(n ${AE_AVATAR_NAMES})
-  foreach(f ${n}.gltf ${n}.bin ${n}_albedo.png ${n}_basis.exr)
+  foreach(f ${n}.gltf ${n}.bin ${n}_albedo.png ${n}_basis.exr ${n}.ibug-68.anchors.json)
     list(APPEND AE_AVATAR_OUTPUTS ${AE_ASSET_BUILD_DIR}/avatars/${n}/${f})
   endforeach()
 endforeach()
@@ -82,6 +82,22 @@ add_custom_command(
   COMMENT "Generating the built-in avatars (amara, kenji, lukas)"
   VERBATIM)
 ae_generated_target(avatars avatars ${AE_AVATAR_OUTPUTS})
+
+# The shipped landmark schemes (assets/schemes/NAME.json), found by name in
+# AssetDir()/schemes (landmarks/anchors.h).
+set(AE_SCHEME_FILES avatar-eval-100.json ibug-68.json)
+set(AE_SCHEME_OUTPUTS)
+foreach(f ${AE_SCHEME_FILES})
+  add_custom_command(
+    OUTPUT ${AE_ASSET_BUILD_DIR}/schemes/${f}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/schemes/${f}
+            ${AE_ASSET_BUILD_DIR}/schemes/${f}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/schemes/${f}
+    COMMENT "Installing landmark scheme ${f}")
+  list(APPEND AE_SCHEME_OUTPUTS ${AE_ASSET_BUILD_DIR}/schemes/${f})
+endforeach()
+add_custom_target(landmark_schemes ALL DEPENDS ${AE_SCHEME_OUTPUTS})
+add_dependencies(avatars landmark_schemes)
 
 # Demo sequences (assets/demo).
 add_subdirectory(demo)

@@ -3,6 +3,7 @@
 # OpenCV and Ceres stay inside these sources (PRIVATE).
 add_library(ae_landmarks
   scheme.cpp
+  anchors.cpp
   landmarks.cpp
   oracle.cpp
   srgb8.cpp
@@ -15,4 +16,4 @@ add_library(ae_landmarks
 )
 target_link_libraries(ae_landmarks
   PUBLIC ae_render ae_decoder ae_root glm::glm
-  PRIVATE ae_warnings ${OpenCV_LIBS} Ceres::ceres nlohmann_json::nlohmann_json)
+  PRIVATE ae_warnings ae_assets ${OpenCV_LIBS} Ceres::ceres nlohmann_json::nlohmann_json)

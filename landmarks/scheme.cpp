@@ -1,7 +1,7 @@
 #include "landmarks/scheme.h"
 
 #include <algorithm>
-#include <filesystem>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -15,10 +15,9 @@ namespace {
 
 using nlohmann::json;
 
-const std::map<std::string, int>& ExpectedCounts() {
-  static const std::map<std::string, int> counts = {
-      {"jaw", 17}, {"eyebrows", 18}, {"eyes", 20}, {"nose", 13}, {"mouth", 32}};
-  return counts;
+bool IsRegion(const std::string& region) {
+  const auto& names = SchemeRegionNames();
+  return std::find(names.begin(), names.end(), region) != names.end();
 }
 
 std::pair<int, int> ParsePair(const json& j, const std::string& source, const std::string& field,
@@ -67,7 +66,10 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
   }
   LandmarkScheme s;
   if (!j.is_object()) throw InputError(source + ": top level: expected an object");
-  if (j.contains("name") && j["name"].is_string()) s.name = j["name"].get<std::string>();
+  if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty())
+    throw InputError(source + ": name = " + (j.contains("name") ? j["name"].dump() : "missing") +
+                     ": expected the scheme's name, a non-empty string");
+  s.name = j["name"].get<std::string>();
   if (j.contains("version")) {
     if (!j["version"].is_number_integer() || j["version"].get<int>() != 1)
       throw InputError(source + ": version = " + j["version"].dump() + ": must be 1");
@@ -75,11 +77,8 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
   if (!j.contains("landmarks") || !j["landmarks"].is_array())
     throw InputError(source + ": landmarks: missing or not an array");
   const json& lms = j["landmarks"];
-  if (lms.size() != 100)
-    throw InputError(source + ": landmarks: " + std::to_string(lms.size()) +
-                     " entries, the scheme has 100");
-  const auto& counts = ExpectedCounts();
-  std::map<std::string, int> seen;
+  if (lms.empty()) throw InputError(source + ": landmarks: empty, a scheme needs at least one");
+  std::map<std::string, int> seen, names;
   for (size_t i = 0; i < lms.size(); ++i) {
     const json& e = lms[i];
     const std::string f = "landmarks[" + std::to_string(i) + "]";
@@ -91,31 +90,42 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
       throw InputError(source + ": " + f + ".index = " + e["index"].dump() + ": must equal " +
                        std::to_string(i));
     const std::string region = e["region"].get<std::string>();
-    if (!counts.count(region))
+    if (!IsRegion(region))
       throw InputError(source + ": " + f + ".region = '" + region +
-                       "': not one of jaw, eyebrows, eyes, nose, mouth");
+                       "': only the regions jaw, eyebrows, eyes, nose, mouth are supported");
+    const std::string name = e["name"].get<std::string>();
+    if (name.empty()) throw InputError(source + ": " + f + ".name: empty");
+    if (const auto it = names.find(name); it != names.end())
+      throw InputError(source + ": " + f + ".name = '" + name + "': also landmarks[" +
+                       std::to_string(it->second) + "]");
+    names[name] = static_cast<int>(i);
     ++seen[region];
-    s.landmark_names.push_back(e["name"].get<std::string>());
+    s.landmark_names.push_back(name);
     s.landmark_regions.push_back(region);
   }
-  for (const auto& [region, n] : counts)
-    if (seen[region] != n)
-      throw InputError(source + ": landmarks: region " + region + " has " +
-                       std::to_string(seen[region]) + " landmarks, the scheme needs " +
-                       std::to_string(n));
+  for (const std::string& region : SchemeRegionNames())
+    if (seen[region] == 0)
+      throw InputError(source + ": landmarks: region " + region +
+                       " has no landmarks (every region is reported: jaw, eyebrows, eyes, nose, "
+                       "mouth each need at least one)");
   const int count = s.size();
-  if (!j.contains("innerLipPairs") || !j["innerLipPairs"].is_array())
-    throw InputError(source + ": innerLipPairs: missing or not an array");
-  for (size_t k = 0; k < j["innerLipPairs"].size(); ++k) {
-    const std::string f = "innerLipPairs[" + std::to_string(k) + "]";
-    auto p = ParsePair(j["innerLipPairs"][k], source, f, count);
-    if (s.landmark_regions[p.first] != "mouth" || s.landmark_regions[p.second] != "mouth")
-      throw InputError(source + ": " + f + ": both landmarks must be in the mouth region");
-    s.inner_lip_pairs.push_back(p);
+  if (j.contains("innerLipPairs")) {
+    if (!j["innerLipPairs"].is_array())
+      throw InputError(source + ": innerLipPairs = " + j["innerLipPairs"].dump() +
+                       ": expected an array of [upper, lower] pairs");
+    std::vector<int> in_pair(count, 0);
+    for (size_t k = 0; k < j["innerLipPairs"].size(); ++k) {
+      const std::string f = "innerLipPairs[" + std::to_string(k) + "]";
+      auto p = ParsePair(j["innerLipPairs"][k], source, f, count);
+      if (s.landmark_regions[p.first] != "mouth" || s.landmark_regions[p.second] != "mouth")
+        throw InputError(source + ": " + f + " = " + j["innerLipPairs"][k].dump() +
+                         ": both landmarks must be in the mouth region");
+      if (in_pair[p.first]++ || in_pair[p.second]++)
+        throw InputError(source + ": " + f + " = " + j["innerLipPairs"][k].dump() +
+                         ": a landmark appears in two inner-lip pairs");
+      s.inner_lip_pairs.push_back(p);
+    }
   }
-  if (s.inner_lip_pairs.size() != 7)
-    throw InputError(source + ": innerLipPairs: " + std::to_string(s.inner_lip_pairs.size()) +
-                     " pairs, the scheme needs 7");
   std::vector<int> used(count, 0);
   if (j.contains("mirrorPairs")) {
     if (!j["mirrorPairs"].is_array()) throw InputError(source + ": mirrorPairs: not an array");
@@ -130,6 +140,23 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
       s.mirror_pairs.push_back(p);
     }
   }
+  if (j.contains("regionWeights")) {
+    const json& w = j["regionWeights"];
+    if (!w.is_object())
+      throw InputError(source + ": regionWeights = " + w.dump() +
+                       ": expected an object of region -> weight");
+    for (auto it = w.begin(); it != w.end(); ++it) {
+      const std::string f = "regionWeights." + it.key();
+      if (!IsRegion(it.key()))
+        throw InputError(source + ": " + f +
+                         ": only the regions jaw, eyebrows, eyes, nose, mouth are supported");
+      if (!it.value().is_number() || !std::isfinite(it.value().get<double>()) ||
+          it.value().get<double>() <= 0)
+        throw InputError(source + ": " + f + " = " + it.value().dump() +
+                         ": must be a finite number > 0");
+      s.region_weights.emplace_back(it.key(), it.value().get<double>());
+    }
+  }
   return s;
 }
 
@@ -141,32 +168,13 @@ LandmarkScheme LoadLandmarkScheme(const std::string& path) {
   return ParseLandmarkScheme(ss.str(), path);
 }
 
-std::string SchemePathForAvatar(const std::string& gltf_path) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(gltf_path).parent_path();
-  std::ifstream f(gltf_path, std::ios::binary);
-  if (f && fs::path(gltf_path).extension() == ".gltf") {
-    try {
-      const json j = json::parse(f);
-      const auto it = j.find("extras");
-      if (it != j.end() && it->contains("avatar_eval") &&
-          (*it)["avatar_eval"].contains("landmarkScheme") &&
-          (*it)["avatar_eval"]["landmarkScheme"].is_string())
-        return (dir / (*it)["avatar_eval"]["landmarkScheme"].get<std::string>())
-            .lexically_normal()
-            .string();
-    } catch (const json::exception&) {
-      // Not our problem here: the glTF loader reports malformed files.
-    }
-  }
-  return (dir.parent_path() / "landmark_scheme.json").string();
-}
-
-void CheckAvatarAgainstScheme(const Avatar& avatar, const LandmarkScheme& scheme) {
-  const std::string src = avatar.source.empty() ? "avatar" : avatar.source;
+void CheckAvatarAgainstScheme(const Avatar& avatar, const LandmarkScheme& scheme,
+                              const std::string& anchors_source) {
+  const std::string src = !anchors_source.empty() ? anchors_source
+                          : avatar.source.empty() ? std::string("avatar")
+                                                  : avatar.source;
   if (static_cast<int>(avatar.landmarks.size()) != scheme.size())
-    throw InputError(src +
-                     ": extras.avatar_eval.landmarks: " + std::to_string(avatar.landmarks.size()) +
+    throw InputError(src + ": landmarks: " + std::to_string(avatar.landmarks.size()) +
                      " anchors, scheme " + scheme.name + " has " + std::to_string(scheme.size()));
   for (int i = 0; i < scheme.size(); ++i) {
     const LandmarkAnchor& a = avatar.landmarks[i];

@@ -1,8 +1,9 @@
 // The landmark scheme: which landmark index belongs to which region, the
-// inner-lip (upper, lower) pairs lip closure is measured on, and the (right,
-// left) mirror pairs. Read from the committed JSON (assets landmark_scheme.json,
-// as assets/generator/landmark_scheme.cpp writes it) and checked against an
-// avatar's anchors.
+// inner-lip (upper, lower) pairs lip closure is measured on, the (right, left)
+// mirror pairs and optional per-region weights. Read from a scheme JSON (the
+// shipped ones are assets/schemes/NAME.json, installed as
+// AssetDir()/schemes/NAME.json; landmarks/README.md documents the format) and
+// checked against an avatar's anchors (landmarks/anchors.h finds both).
 #pragma once
 
 #include <string>
@@ -24,6 +25,10 @@ struct LandmarkScheme {
   std::vector<std::string> landmark_regions;         // L entries, each one of SchemeRegionNames()
   std::vector<std::pair<int, int>> inner_lip_pairs;  // (upper, lower) landmark indices
   std::vector<std::pair<int, int>> mirror_pairs;     // (right, left); midline points absent
+  // Optional weight per region name ("regionWeights"), each finite and > 0.
+  // Recorded with results; no metric reads them (every region is reported
+  // on its own, "all" is the unweighted pool).
+  std::vector<std::pair<std::string, double>> region_weights;
 
   int size() const { return static_cast<int>(landmark_names.size()); }
   // Landmark indices of `region`, ascending; empty for an unknown region.
@@ -32,24 +37,24 @@ struct LandmarkScheme {
   std::vector<int> MirrorMap() const;
 };
 
-// Parses and checks a scheme JSON: L = 100 landmarks with indices 0..L-1 in
-// order, region counts jaw 17, eyebrows 18, eyes 20, nose 13, mouth 32, 7
-// inner-lip pairs inside the mouth, mirror pairs within one region with every
-// index used at most once. Throws ae::Error (kIo unreadable, kInput otherwise)
-// naming the file and the field.
+// Parses and checks a scheme JSON: a string "name", L >= 1 landmarks (with
+// an optional "index" that must equal the position), each region one of
+// SchemeRegionNames() and every one of them used (the metrics report each;
+// any other region name is refused: only these five are supported), names
+// unique; "innerLipPairs" optional (absent or empty: the scheme measures no
+// lip closure), each (upper, lower) inside the mouth; mirror pairs within one
+// region with every index used at most once; "regionWeights" optional, an
+// object of region -> finite number > 0. Throws ae::Error (kIo unreadable,
+// kInput otherwise) naming the file, the field and the value.
 LandmarkScheme LoadLandmarkScheme(const std::string& path);
 // Same from text; `source` names it in error messages.
 LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::string& source);
 
-// The scheme file next to an avatar: its glTF extras.avatar_eval.landmarkScheme
-// (relative to the glTF folder) when present, else "landmark_scheme.json" in
-// the glTF's parent folder (the built-in layout). Does not check existence.
-std::string SchemePathForAvatar(const std::string& gltf_path);
-
 // Throws ae::Error(kInput) unless the avatar has exactly one anchor per scheme
 // landmark with the same name and region, in scheme order, and every anchor's
-// triangle exists. The message names the avatar, the landmark index and both
-// values.
-void CheckAvatarAgainstScheme(const Avatar& avatar, const LandmarkScheme& scheme);
+// triangle exists. The message names the avatar (`anchors_source`, e.g. its
+// sidecar file, when not empty), the landmark index and both values.
+void CheckAvatarAgainstScheme(const Avatar& avatar, const LandmarkScheme& scheme,
+                              const std::string& anchors_source = "");
 
 }  // namespace ae

@@ -2,8 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <map>
+#include <sstream>
 #include <utility>
+
+#include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
 
@@ -48,6 +54,133 @@ double Std(const ExactSum& s1, const ExactSum& s2, long n) {
   return var > 0 ? std::sqrt(var) : 0.0;
 }
 
+// The upper-face split height (metres, neutral y): the midpoint between the
+// mean y of the "eyes" anchors and the lowest "nose" anchor.
+double UpperFaceSplitY(const Avatar& avatar) {
+  const std::string name = AvatarName(avatar);
+  const size_t triangle_count = avatar.indices.size() / 3;
+  double eyes_y = 0;
+  int eyes = 0;
+  double nose_low_y = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < avatar.landmarks.size(); ++i) {
+    const LandmarkAnchor& anchor = avatar.landmarks[i];
+    if (anchor.region != "eyes" && anchor.region != "nose") continue;
+    if (anchor.triangle >= triangle_count)
+      throw InputError(name + ": landmark " + std::to_string(i) + ": triangle " +
+                       std::to_string(anchor.triangle) + " outside [0, " +
+                       std::to_string(triangle_count) + ")");
+    const double y = AnchorPosition(avatar, anchor).y;
+    if (anchor.region == "eyes") {
+      eyes_y += y;
+      ++eyes;
+    } else {
+      nose_low_y = std::min(nose_low_y, y);
+    }
+  }
+  if (eyes == 0 || !std::isfinite(nose_low_y))
+    throw InputError(name + ": landmark anchors: need \"eyes\" and \"nose\" anchors to select " +
+                     "the upper face");
+  return 0.5 * (eyes_y / eyes + nose_low_y);
+}
+
+// Face vertices other than lips above the split: the upper face.
+std::vector<uint32_t> UpperFace(const Avatar& avatar, const std::vector<uint32_t>& face,
+                                const std::vector<uint32_t>& lips) {
+  const double split_y = UpperFaceSplitY(avatar);
+  std::vector<uint32_t> out;
+  for (uint32_t v : face)
+    if (!std::binary_search(lips.begin(), lips.end(), v) &&
+        static_cast<double>(avatar.positions[v].y) > split_y)
+      out.push_back(v);
+  if (out.empty())
+    throw InputError(AvatarName(avatar) +
+                     ": no face vertex lies above y = " + std::to_string(split_y) +
+                     " m (between the eyes and the nose): the upper face is empty");
+  return out;
+}
+
+// A point in the camera's view: (x, y) on the image plane (x / depth,
+// y / depth, y up) and its depth along the view direction.
+struct ViewPoint {
+  glm::dvec2 xy;
+  double depth = 0;
+};
+
+class View {
+ public:
+  explicit View(const Avatar& avatar) {
+    if (avatar.camera) {
+      world_to_camera_ = glm::inverse(glm::dmat4(avatar.camera->camera_to_world));
+      perspective_ = true;
+    }
+  }
+  ViewPoint Of(const glm::dvec3& p) const {
+    const glm::dvec3 c = glm::dvec3(world_to_camera_ * glm::dvec4(p, 1.0));
+    ViewPoint v;
+    v.depth = -c.z;
+    v.xy = perspective_ && v.depth > 0 ? glm::dvec2(c.x, c.y) / v.depth : glm::dvec2(c.x, c.y);
+    return v;
+  }
+  // True when a surface with normal n at p faces the camera.
+  bool Faces(const glm::dvec3& p, const glm::dvec3& n) const {
+    const glm::dmat4 camera_to_world = glm::inverse(world_to_camera_);
+    const glm::dvec3 eye = perspective_ ? glm::dvec3(camera_to_world[3])
+                                        : p + glm::dvec3(camera_to_world * glm::dvec4(0, 0, 1, 0));
+    return glm::dot(n, eye - p) > 0;
+  }
+
+ private:
+  glm::dmat4 world_to_camera_{1.0};
+  bool perspective_ = false;
+};
+
+double Cross(const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
+  return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+}
+
+// Convex hull, counter-clockwise (Andrew's monotone chain).
+std::vector<glm::dvec2> Hull(std::vector<glm::dvec2> p) {
+  std::sort(p.begin(), p.end(), [](const glm::dvec2& a, const glm::dvec2& b) {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  });
+  std::vector<glm::dvec2> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && Cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && Cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k > 1 ? k - 1 : k);
+  return h;
+}
+
+bool InsideHull(const std::vector<glm::dvec2>& h, const glm::dvec2& q) {
+  if (h.size() < 3) return false;
+  for (size_t i = 0; i < h.size(); ++i)
+    if (Cross(h[i], h[(i + 1) % h.size()], q) < 0) return false;
+  return true;
+}
+
+std::vector<uint32_t> IndexArray(const nlohmann::json& j, const std::string& source,
+                                 const std::string& field, size_t vertex_count) {
+  if (!j.is_array() || j.empty())
+    throw InputError(source + ": " + field + ": expected a non-empty array of vertex indices");
+  std::vector<uint32_t> out;
+  for (size_t i = 0; i < j.size(); ++i) {
+    if (!j[i].is_number_integer() || j[i].get<long>() < 0 ||
+        j[i].get<long>() >= static_cast<long>(vertex_count))
+      throw InputError(source + ": " + field + "[" + std::to_string(i) + "] = " + j[i].dump() +
+                       ": must be an integer in [0, " + std::to_string(vertex_count) + ")");
+    out.push_back(j[i].get<uint32_t>());
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 }  // namespace
 
 GeometryRegions SelectGeometryRegions(const Avatar& avatar) {
@@ -79,42 +212,121 @@ GeometryRegions SelectGeometryRegions(const Avatar& avatar) {
     }
   }
 
-  double eyes_y = 0;
-  int eyes = 0;
-  double nose_low_y = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < avatar.landmarks.size(); ++i) {
-    const LandmarkAnchor& anchor = avatar.landmarks[i];
-    if (anchor.region != "eyes" && anchor.region != "nose") continue;
-    if (anchor.triangle >= triangle_count)
-      throw InputError(name + ": landmark " + std::to_string(i) + ": triangle " +
-                       std::to_string(anchor.triangle) + " outside [0, " +
-                       std::to_string(triangle_count) + ")");
-    const double y = AnchorPosition(avatar, anchor).y;
-    if (anchor.region == "eyes") {
-      eyes_y += y;
-      ++eyes;
-    } else {
-      nose_low_y = std::min(nose_low_y, y);
-    }
-  }
-  if (eyes == 0 || !std::isfinite(nose_low_y))
-    throw InputError(name + ": landmark anchors: need \"eyes\" and \"nose\" anchors to select " +
-                     "the upper face");
-  const double split_y = 0.5 * (eyes_y / eyes + nose_low_y);
-
   GeometryRegions regions;
+  regions.source = "materials";
   for (uint32_t v = 0; v < vertex_count; ++v) {
     if (in_lips[v]) regions.lips.push_back(v);
     if (in_face[v]) regions.face.push_back(v);
-    if (in_face[v] && !in_lips[v] && static_cast<double>(avatar.positions[v].y) > split_y)
-      regions.upper_face.push_back(v);
   }
   if (regions.lips.empty())
     throw InputError(name + ": no vertex has the material \"lips\": cannot measure lip errors");
-  if (regions.upper_face.empty())
-    throw InputError(name + ": no face vertex lies above y = " + std::to_string(split_y) +
-                     " m (between the eyes and the nose): the upper face is empty");
+  regions.upper_face = UpperFace(avatar, regions.face, regions.lips);
   return regions;
+}
+
+GeometryRegions DeriveGeometryRegions(const Avatar& avatar) {
+  const std::string name = AvatarName(avatar);
+  const View view(avatar);
+  const size_t triangle_count = avatar.indices.size() / 3;
+  std::map<std::string, std::vector<ViewPoint>> by_region;
+  for (size_t i = 0; i < avatar.landmarks.size(); ++i) {
+    const LandmarkAnchor& a = avatar.landmarks[i];
+    if (a.triangle >= triangle_count)
+      throw InputError(name + ": landmark " + std::to_string(i) + ": triangle " +
+                       std::to_string(a.triangle) + " outside [0, " +
+                       std::to_string(triangle_count) + ")");
+    by_region[a.region].push_back(view.Of(AnchorPosition(avatar, a)));
+  }
+  for (const char* region : {"jaw", "eyebrows", "eyes", "mouth"})
+    if (by_region[region].size() < 3)
+      throw InputError(name + ": deriving vertex sets from the anchors: region " + region +
+                       " has " + std::to_string(by_region[region].size()) +
+                       " anchors, needs >= 3 (or give --vertex-sets FILE)");
+  auto centroid = [](const std::vector<ViewPoint>& ps) {
+    glm::dvec2 c(0.0);
+    for (const ViewPoint& p : ps) c += p.xy;
+    return c / static_cast<double>(ps.size());
+  };
+  auto deepest = [](const std::vector<ViewPoint>& ps) {
+    double d = -std::numeric_limits<double>::infinity();
+    for (const ViewPoint& p : ps) d = std::max(d, p.depth);
+    return d;
+  };
+  std::vector<glm::dvec2> mouth, face;
+  for (const ViewPoint& p : by_region["mouth"]) mouth.push_back(p.xy);
+  for (const ViewPoint& p : by_region["jaw"]) face.push_back(p.xy);
+  const glm::dvec2 lift = centroid(by_region["eyebrows"]) - centroid(by_region["eyes"]);
+  for (const ViewPoint& p : by_region["eyebrows"]) face.push_back(p.xy + lift);
+  const std::vector<glm::dvec2> mouth_hull = Hull(mouth), face_hull = Hull(face);
+  const double mouth_depth = deepest(by_region["mouth"]), face_depth = deepest(by_region["jaw"]);
+
+  GeometryRegions regions;
+  regions.source = "anchors";
+  for (uint32_t v = 0; v < avatar.positions.size(); ++v) {
+    const glm::dvec3 p(avatar.positions[v]);
+    if (v < avatar.normals.size() && !view.Faces(p, glm::dvec3(avatar.normals[v]))) continue;
+    const ViewPoint q = view.Of(p);
+    if (q.depth <= mouth_depth && InsideHull(mouth_hull, q.xy)) regions.lips.push_back(v);
+    if (q.depth <= face_depth && InsideHull(face_hull, q.xy)) regions.face.push_back(v);
+  }
+  if (regions.lips.empty())
+    throw InputError(name + ": no vertex lies inside the mouth anchors' contour: cannot measure " +
+                     "lip errors (give --vertex-sets FILE)");
+  if (regions.face.empty())
+    throw InputError(name + ": no vertex lies inside the jaw and brow anchors' contour " +
+                     "(give --vertex-sets FILE)");
+  regions.upper_face = UpperFace(avatar, regions.face, regions.lips);
+  return regions;
+}
+
+GeometryRegions ParseVertexSets(const std::string& json_text, const std::string& source,
+                                const Avatar& avatar) {
+  using nlohmann::json;
+  json j;
+  try {
+    j = json::parse(json_text);
+  } catch (const json::exception& e) {
+    std::string what = e.what();
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    throw InputError(source + ": JSON parse error: " + what);
+  }
+  if (!j.is_object()) throw InputError(source + ": top level: expected an object");
+  if (j.value("schema", json()) != json("avatar-eval/vertex_sets"))
+    throw InputError(source + ": schema = " + j.value("schema", json()).dump() +
+                     ": expected \"avatar-eval/vertex_sets\"");
+  if (j.value("version", json()) != json(1))
+    throw InputError(source + ": version = " + j.value("version", json()).dump() + ": must be 1");
+  const size_t n = avatar.positions.size();
+  GeometryRegions regions;
+  regions.source = "sidecar";
+  regions.lips = IndexArray(j.value("lips", json()), source, "lips", n);
+  regions.face = IndexArray(j.value("face", json()), source, "face", n);
+  if (j.contains("upper_face"))
+    regions.upper_face = IndexArray(j["upper_face"], source, "upper_face", n);
+  else
+    regions.upper_face = UpperFace(avatar, regions.face, regions.lips);
+  return regions;
+}
+
+GeometryRegions LoadGeometryRegions(const std::string& avatar_path, const std::string& file,
+                                    const Avatar& avatar) {
+  namespace fs = std::filesystem;
+  std::string path = file;
+  if (path.empty()) {
+    const fs::path p(avatar_path);
+    const fs::path beside = p.parent_path() / (p.stem().string() + ".vertex_sets.json");
+    if (fs::is_regular_file(beside)) path = beside.string();
+  }
+  if (!path.empty()) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw IoError(path + ": cannot open the vertex sets file");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ParseVertexSets(ss.str(), path, avatar);
+  }
+  for (const Material& m : avatar.materials)
+    if (m.name == "lips") return SelectGeometryRegions(avatar);
+  return DeriveGeometryRegions(avatar);
 }
 
 void ScoreGeometryFrame(const GeometryRegions& regions, const std::vector<glm::vec3>& gt,

@@ -25,8 +25,43 @@ namespace ae {
 // Throws ae::Error(kInput) naming the avatar when a set would be empty.
 struct GeometryRegions {
   std::vector<uint32_t> lips, face, upper_face;
+  // Where the sets came from (results.json settings.vertex_sets):
+  // "materials", "sidecar" or "anchors".
+  std::string source = "materials";
 };
 GeometryRegions SelectGeometryRegions(const Avatar& avatar);
+
+// The same sets derived from the landmark anchors on the neutral mesh, for
+// avatars without the lips/skin materials. Anchors and vertices are
+// projected through the avatar's camera (its -Z view; without a camera, the
+// front view along -Z) and a vertex is a candidate when its normal faces the
+// camera:
+// - lips: candidates inside the convex hull of the "mouth" anchors'
+//   projections, no deeper (along the view) than the deepest mouth anchor;
+// - face: candidates inside the convex hull of the "jaw" anchors and the
+//   "eyebrows" anchors lifted by the brow-to-eye distance (the forehead
+//   margin), no deeper than the deepest jaw anchor;
+// - upper_face: the SelectGeometryRegions rule on these sets (face minus
+//   lips, above the eyes-to-nose midpoint).
+// Interior parts (teeth, tongue) that project inside a contour and pass the
+// depth test are counted too. Throws ae::Error(kInput) naming the avatar
+// when a region has fewer than 3 anchors or a set is empty.
+GeometryRegions DeriveGeometryRegions(const Avatar& avatar);
+
+// Vertex sets sidecar: {"schema": "avatar-eval/vertex_sets", "version": 1,
+// "lips": [v, ...], "face": [...], "upper_face": [...] (optional: then the
+// SelectGeometryRegions rule on face minus lips)}, indices into
+// Avatar::positions. Throws ae::Error(kInput) naming `source`, the field and
+// the value (out of range, not an integer, an empty set).
+GeometryRegions ParseVertexSets(const std::string& json_text, const std::string& source,
+                                const Avatar& avatar);
+
+// The sets an avatar is scored with: `file` when given (kIo when missing),
+// else NAME.vertex_sets.json beside the glTF `avatar_path`, else the
+// materials when the avatar has a "lips" material, else derived from the
+// anchors.
+GeometryRegions LoadGeometryRegions(const std::string& avatar_path, const std::string& file,
+                                    const Avatar& avatar);
 
 // Fills the geometry fields of `record` from one frame's GT and predicted
 // vertex positions (metres, Avatar::positions order), in double:

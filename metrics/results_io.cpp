@@ -57,6 +57,11 @@ json SettingsJson(const ScoreSettings& s) {
   o["fps"] = s.fps;
   o["closure_threshold_px"] = s.closure_threshold_px;
   o["event_tolerance_frames"] = s.summary.event_tolerance_frames;
+  o["lip_closure"] = s.summary.closure_measured
+                         ? std::string("measured")
+                         : "not measured: scheme " + s.scheme + " has no inner-lip pairs";
+  if (!s.vertex_sets.empty()) o["vertex_sets"] = s.vertex_sets;
+  if (!s.landmark_anchors.empty()) o["landmark_anchors"] = s.landmark_anchors;
   o["bootstrap"] = {{"resamples", s.summary.bootstrap.resamples},
                     {"block_frames", s.summary.bootstrap.block_frames},
                     {"seed", s.summary.bootstrap.seed}};
@@ -193,6 +198,10 @@ ScoreSettings ParseSettings(const Reader& r, const json& o) {
   s.fps = r.Number(o, "fps", w);
   s.closure_threshold_px = r.Number(o, "closure_threshold_px", w);
   s.summary.event_tolerance_frames = r.Integer(o, "event_tolerance_frames", w);
+  if (o.contains("lip_closure"))
+    s.summary.closure_measured = r.String(o, "lip_closure", w) == "measured";
+  if (o.contains("vertex_sets")) s.vertex_sets = r.String(o, "vertex_sets", w);
+  if (o.contains("landmark_anchors")) s.landmark_anchors = r.String(o, "landmark_anchors", w);
   const json& b = r.Field(o, "bootstrap", w);
   s.summary.bootstrap.resamples = static_cast<int>(r.Integer(b, "resamples", w + "bootstrap."));
   s.summary.bootstrap.block_frames =

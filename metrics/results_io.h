@@ -44,7 +44,17 @@ struct ScoreSettings {
   std::string embree_isa;
   double fps = 100;  // the scoring rate: both sequences' frames are at it
   double closure_threshold_px = 2.0;
+  // summary.closure_measured is written as "lip_closure": "measured" or
+  // "not measured: scheme S has no inner-lip pairs" (absent in older files =
+  // measured).
   SummaryOptions summary;
+  // Where the LVE/MVE/FDD vertex sets came from (metrics/geometry.h
+  // GeometryRegions::source): "materials", "sidecar" or "anchors"; "" = not
+  // recorded (files written before it was).
+  std::string vertex_sets;
+  // The anchors' origin (landmarks/anchors.h AvatarLandmarks::origin):
+  // "extras", "sidecar" or "anchors"; "" = not recorded.
+  std::string landmark_anchors;
 };
 
 // How one input coefficient file was read (pipeline/sequence.h): recorded

@@ -402,6 +402,12 @@ std::vector<MetricValue> Summarize(const std::vector<const SequenceScore*>& sequ
       if (ci[i] >= 0)
         Interval(&reps[0][static_cast<size_t>(ci[i]) * resamples], resamples, &metrics[i]);
   }
+  if (!options.closure_measured)
+    for (MetricValue& m : metrics)
+      if (m.name.compare(0, 12, "lip_closure.") == 0) {
+        m.value = kNaN;
+        m.has_ci = false;
+      }
   return metrics;
 }
 

@@ -33,6 +33,10 @@ struct BootstrapOptions {
 
 struct SummaryOptions {
   long event_tolerance_frames = 3;  // closure-run matching tolerance (frames, >= 0)
+  // False when the landmark scheme has no inner-lip pairs: every frame is
+  // then "not closed" by construction, which is not agreement, so every
+  // lip_closure.* metric is NaN (null in results.json) without interval.
+  bool closure_measured = true;
   BootstrapOptions bootstrap;
   std::string Validate() const;
 };

@@ -32,3 +32,4 @@ target_sources(ae_pipeline PRIVATE video_job.cpp worst_frames_job.cpp frame_canv
 # The CLI is a thin main over ae_pipeline.
 add_executable(avatar-eval main.cpp)
 target_link_libraries(avatar-eval PRIVATE ae_pipeline ae_warnings CLI11::CLI11)
+add_dependencies(avatar-eval landmark_schemes)

@@ -7,6 +7,8 @@
 
 #include "assets/builtin.h"
 #include "decoder/error.h"
+#include "decoder/gltf_loader.h"
+#include "landmarks/anchors.h"
 #include "landmarks/scheme.h"
 #include "metrics/frame_record.h"
 #include "pipeline/frame_landmarks.h"
@@ -67,9 +69,16 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
   using Clock = std::chrono::steady_clock;
   const std::string model = o.model.empty() ? DefaultLandmarkModelPath() : o.model;
-  // All built-ins share the committed scheme; the render set checks each
-  // avatar against its own scheme file too.
-  const LandmarkScheme scheme = LoadLandmarkScheme(AssetDir() + "/avatars/landmark_scheme.json");
+  // The first avatar's scheme; the render set resolves every avatar's
+  // anchors with the same options (and the regions must match it).
+  LandmarkScheme scheme;
+  {
+    const std::string path = ResolveAvatar(o.set.avatars.at(0));
+    LoadOptions lo;
+    lo.load_images = false;
+    lo.load_texture_basis = false;
+    scheme = ResolveAvatarLandmarks(path, LoadAvatar(path, lo), o.set.anchors).scheme;
+  }
   const LandmarkRegions regions = MetricRegionsOf(scheme);
   DetectorOptions dopt;
   dopt.model = model;
@@ -101,6 +110,10 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
     bd.jitter_seed = set.jitter_seed;
     Acc acc[2];
     ForEachLabelledRender(set, [&](const LabelledRender& r) {
+      if (r.scheme->name != scheme.name)
+        throw InputError("bench-landmarks: " + set.avatars[r.avatar] + ": scheme " +
+                         r.scheme->name + ", the first avatar's is " + scheme.name +
+                         " (pass --scheme)");
       const int L = r.points;
       det.resize(2 * L);
       ref.resize(2 * L);

@@ -138,8 +138,8 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
 
   if (!o.images.empty()) {
     const std::vector<std::string> files = ImageFiles(o.images);
-    scheme = LoadLandmarkScheme(o.scheme.empty() ? AssetDir() + "/avatars/landmark_scheme.json"
-                                                 : o.scheme);
+    scheme = LoadLandmarkScheme(SchemePath(
+        o.anchors.scheme.empty() ? "avatar-eval-100" : o.anchors.scheme, o.anchors.scheme_dir));
     make_detector(scheme);
     Progress progress("landmarks", static_cast<long>(files.size()));
     for (size_t t = 0; t < files.size(); ++t) {
@@ -160,9 +160,8 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     info.source = "images " + o.images;
   } else {
     const std::string path = ResolveAvatar(o.avatar);
-    const Avatar avatar = LoadAvatar(path);
-    scheme = LoadLandmarkScheme(o.scheme.empty() ? SchemePathForAvatar(path) : o.scheme);
-    CheckAvatarAgainstScheme(avatar, scheme);
+    Avatar avatar = LoadAvatar(path);
+    scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
     make_detector(scheme);
     const CoefficientFrames frames(avatar, o.coeffs, o.frames, o.sets, o.sequence);
     result.warning = frames.warning();

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "landmarks/anchors.h"
 #include "landmarks/detector.h"
 #include "landmarks/scheme.h"
 #include "landmarks/shape_model.h"
@@ -52,7 +53,9 @@ struct LandmarksJobOptions {
 
   std::string out;          // output prefix, e.g. "out/LMK" (writes out/LMK.npy, ...)
   std::string overlay_dir;  // when set: overlay_dir/frame_NNNNNN.png per frame
-  std::string scheme;       // scheme JSON; empty = the avatar's (or the built-in one for --images)
+  // --anchors, --scheme (landmarks/anchors.h). With --images only the
+  // scheme is used: a name or file; empty = the shipped avatar-eval-100.
+  AnchorOptions anchors;
   RenderOptions render;
 
   std::string Validate() const;

@@ -59,6 +59,16 @@ void AddAvatarOption(CLI::App* app, std::string* avatar) {
                       ") or path to a .gltf/.glb; default: the first built-in");
 }
 
+// --anchors and --scheme of a command that needs landmark anchors.
+void AddAnchorOptions(CLI::App* app, ae::AnchorOptions* o) {
+  app->add_option("--anchors", o->anchors,
+                  "Landmark anchors sidecar JSON (default: NAME.anchors.json beside the glTF, "
+                  "else its extras; README \"Any avatar\")");
+  app->add_option("--scheme", o->scheme,
+                  "Landmark scheme of the anchor set to use: a shipped name (avatar-eval-100, "
+                  "ibug-68) or a scheme file (default: the first anchor set found)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -136,7 +146,7 @@ int main(int argc, char** argv) {
   lmk_cmd->add_flag("--no-refine", lmk_no_refine, "Skip the Ceres shape-model refinement");
   lmk_cmd->add_option("--evaluator", lmk.evaluator, "native or opencv (same model, same points)")
       ->capture_default_str();
-  lmk_cmd->add_option("--scheme", lmk.scheme, "Landmark scheme JSON (default: the avatar's)");
+  AddAnchorOptions(lmk_cmd, &lmk.anchors);
   lmk_cmd->add_option("--overlay", lmk.overlay_dir, "Also write overlay PNGs to this folder");
   lmk_cmd->add_option("--spp", lmk.render.spp, "Samples per pixel: 1, 4 or 16")
       ->capture_default_str();
@@ -156,6 +166,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   train_cmd->add_option("--frames-per-avatar", train.set.frames_per_avatar, "Renders per avatar")
       ->capture_default_str();
+  AddAnchorOptions(train_cmd, &train.set.anchors);
   std::string train_mix = ae::FormatDistributionMix(train.set.mix);
   train_cmd
       ->add_option("--mix", train_mix,
@@ -193,6 +204,9 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--model", bench.model, "Model (default: the installed one)");
   bench_cmd->add_option("--frames-per-avatar", bench.set.frames_per_avatar, "Renders per avatar")
       ->capture_default_str();
+  bench_cmd->add_option("--avatars", bench.set.avatars, "Avatars to render (repeatable)")
+      ->capture_default_str();
+  AddAnchorOptions(bench_cmd, &bench.set.anchors);
   std::vector<std::string> bench_distributions;
   bench_cmd->add_option("--distribution", bench_distributions,
                         "plausible, random or realistic (repeatable; default: all three)");
@@ -217,6 +231,10 @@ int main(int argc, char** argv) {
   CLI::App* score_cmd = app.add_subcommand(
       "score", "Score predicted coefficients against the GT: render, landmarks, metrics");
   AddAvatarOption(score_cmd, &score.avatar);
+  AddAnchorOptions(score_cmd, &score.anchors);
+  score_cmd->add_option("--vertex-sets", score.vertex_sets,
+                        "Vertex sets JSON for LVE/MVE/FDD (default: NAME.vertex_sets.json beside "
+                        "the glTF, else the lips/skin materials, else derived from the anchors)");
   score_cmd->add_option("--gt", score.gt, "GT coefficients: .npy, .npz, .csv or .json")->required();
   score_cmd->add_option("--pred", score.pred, "Predicted coefficients: .npy, .npz, .csv or .json")
       ->required();
@@ -369,6 +387,7 @@ int main(int argc, char** argv) {
   CLI::App* video_cmd = app.add_subcommand(
       "video", "Side-by-side comparison video (GT | predictions) with landmarks and errors, MP4");
   AddAvatarOption(video_cmd, &video.avatar);
+  AddAnchorOptions(video_cmd, &video.anchors);
   video_cmd->add_option("--gt", video.gt, "GT coefficients: .npy, .npz, .csv or .json")->required();
   video_cmd
       ->add_option("--pred", video.preds,
@@ -440,6 +459,7 @@ int main(int argc, char** argv) {
   worst_cmd->add_option("--threads", worst.threads, "Render threads (0 = all cores)")
       ->capture_default_str();
   worst_cmd->add_option("--out", worst.out, "Gallery .png")->required();
+  AddAnchorOptions(worst_cmd, &worst.anchors);
 
   try {
     app.parse(argc, argv);

@@ -72,8 +72,9 @@ std::string DefaultCacheDir() {
 }
 
 // Content hash of an avatar: every regular file of its folder (glTF, buffer,
-// textures, texture basis), by name and bytes, plus the scheme file.
-std::string AvatarHash(const std::string& gltf_path, const std::string& scheme_path) {
+// textures, texture basis), by name and bytes, plus the scheme file and the
+// anchors sidecar (when the anchors come from one outside that folder).
+std::string AvatarHash(const std::string& gltf_path, const AvatarLandmarks& landmarks) {
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(fs::path(gltf_path).parent_path()))
     if (e.is_regular_file()) files.push_back(e.path().string());
@@ -81,7 +82,8 @@ std::string AvatarHash(const std::string& gltf_path, const std::string& scheme_p
   std::string all;
   for (const std::string& f : files)
     all += fs::path(f).filename().string() + ":" + HashFile(f) + ";";
-  all += "scheme:" + HashFile(scheme_path);
+  all += "scheme:" + HashFile(landmarks.scheme_path);
+  if (!landmarks.anchors_path.empty()) all += ";anchors:" + HashFile(landmarks.anchors_path);
   return Hex16(Fnv1a(all));
 }
 
@@ -119,6 +121,7 @@ struct Setup {
   std::string avatar_path;
   Avatar avatar;
   LandmarkScheme scheme;
+  AvatarLandmarks landmarks;
   LandmarkRegions regions;
   GeometryRegions geometry;
   NpyArray gt, pred;  // at score_fps
@@ -137,11 +140,10 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   Setup s;
   s.avatar_path = ResolveAvatar(o.avatar);
   s.avatar = LoadAvatar(s.avatar_path);
-  const std::string scheme_path = SchemePathForAvatar(s.avatar_path);
-  s.scheme = LoadLandmarkScheme(scheme_path);
-  CheckAvatarAgainstScheme(s.avatar, s.scheme);
+  s.landmarks = ApplyAvatarLandmarks(s.avatar_path, o.anchors, &s.avatar);
+  s.scheme = s.landmarks.scheme;
   s.regions = MetricRegionsOf(s.scheme);
-  s.geometry = SelectGeometryRegions(s.avatar);
+  s.geometry = LoadGeometryRegions(s.avatar_path, o.vertex_sets, s.avatar);
 
   SequenceOptions so;
   so.timecode_fps = o.timecode_fps;
@@ -183,7 +185,7 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   char range[64];
   std::snprintf(range, sizeof(range), "%ld:%ld", s.begin, s.end);
   s.cache_key_text = std::string("avatar-eval gt landmarks v1\n") + "avatar " +
-                     AvatarHash(s.avatar_path, scheme_path) + "\n" + "gt " + s.gt_hash +
+                     AvatarHash(s.avatar_path, s.landmarks) + "\n" + "gt " + s.gt_hash +
                      " frames " + range + "\n" + "detector " + s.method.id + " " +
                      s.method.model_hash + "\n" + "render " + std::to_string(s.render.width) + "x" +
                      std::to_string(s.render.height) + " spp " + std::to_string(s.render.spp) +
@@ -485,10 +487,13 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   r.settings.fps = s.score_fps;
   r.settings.closure_threshold_px = o.closure_threshold_px;
   r.settings.summary = o.summary;
+  r.settings.summary.closure_measured = !s.scheme.inner_lip_pairs.empty();
+  r.settings.vertex_sets = s.geometry.source;
+  r.settings.landmark_anchors = s.landmarks.origin;
   r.sequences.push_back(std::move(seq));
   r.sources.push_back(src);
 
-  result.pooled = Summarize({&r.sequences[0]}, o.summary);
+  result.pooled = Summarize({&r.sequences[0]}, r.settings.summary);
   result.frames = s.end - s.begin;
   result.workers = loop.workers;
   result.seconds = loop.seconds;
@@ -547,14 +552,19 @@ std::string ScoreSummaryText(const ScoreJobResult& result) {
                   Value(ms, region + ".excluded").c_str());
     out += line;
   }
-  out += "lip closure (frames): F1 " + Value(ms, "lip_closure.f1") + ", precision " +
-         Value(ms, "lip_closure.precision") + ", recall " + Value(ms, "lip_closure.recall") +
-         "; closed frames GT " + Value(ms, "lip_closure.gt_closed_frames") + ", prediction " +
-         Value(ms, "lip_closure.pred_closed_frames") + "\n";
-  out += "lip closure (events, +-" + std::to_string(r.settings.summary.event_tolerance_frames) +
-         " frames): F1 " + Value(ms, "lip_closure.event_f1") + ", precision " +
-         Value(ms, "lip_closure.event_precision") + ", recall " +
-         Value(ms, "lip_closure.event_recall") + "\n";
+  if (!r.settings.summary.closure_measured) {
+    out += "lip closure: not measured (scheme " + r.settings.scheme +
+           " has no inner-lip pairs; the table's lip closure column is empty)\n";
+  } else {
+    out += "lip closure (frames): F1 " + Value(ms, "lip_closure.f1") + ", precision " +
+           Value(ms, "lip_closure.precision") + ", recall " + Value(ms, "lip_closure.recall") +
+           "; closed frames GT " + Value(ms, "lip_closure.gt_closed_frames") + ", prediction " +
+           Value(ms, "lip_closure.pred_closed_frames") + "\n";
+    out += "lip closure (events, +-" + std::to_string(r.settings.summary.event_tolerance_frames) +
+           " frames): F1 " + Value(ms, "lip_closure.event_f1") + ", precision " +
+           Value(ms, "lip_closure.event_precision") + ", recall " +
+           Value(ms, "lip_closure.event_recall") + "\n";
+  }
   out += "geometry: lip vertex error max L2^2 " + Value(ms, "geometry.lve_max_sq_mm2") +
          " mm^2, max L2 " + Value(ms, "geometry.lve_max_mm") + " mm, centred max L2 " +
          Value(ms, "geometry.lve_centred_max_mm") + " mm; mean vertex error " +

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "landmarks/anchors.h"
 #include "landmarks/shape_model.h"
 #include "metrics/results_io.h"
 #include "metrics/summary.h"
@@ -17,7 +18,12 @@
 namespace ae {
 
 struct ScoreJobOptions {
-  std::string avatar;  // built-in name or .gltf/.glb path; empty = default avatar
+  std::string avatar;     // built-in name or .gltf/.glb path; empty = default avatar
+  AnchorOptions anchors;  // --anchors, --scheme (landmarks/anchors.h)
+  // Vertex sets for LVE/MVE/FDD (metrics/geometry.h): a sidecar file; empty =
+  // NAME.vertex_sets.json beside the glTF, else the materials, else derived
+  // from the anchors.
+  std::string vertex_sets;
   // GT and predicted coefficients: .npy, .npz, .csv or .json
   // (decoder/coefficient_file.h), by extension unless *_format names it.
   std::string gt, pred;

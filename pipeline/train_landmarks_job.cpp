@@ -71,6 +71,9 @@ std::string JitterOptions::Validate() const {
 
 std::string RenderSetOptions::Validate() const {
   if (avatars.empty()) return "avatars: at least one avatar is required";
+  if (!anchors.anchors.empty() && avatars.size() != 1)
+    return "anchors = " + anchors.anchors + ": one anchors file needs exactly one avatar, got " +
+           std::to_string(avatars.size());
   if (frames_per_avatar < 1)
     return "frames_per_avatar = " + std::to_string(frames_per_avatar) + ": must be >= 1";
   if (std::string p = ValidateDistributionMix(mix, "mix"); !p.empty()) return p;
@@ -84,8 +87,7 @@ void ForEachLabelledRender(const RenderSetOptions& o,
   for (size_t a = 0; a < o.avatars.size(); ++a) {
     const std::string path = ResolveAvatar(o.avatars[a]);
     Avatar avatar = LoadAvatar(path);
-    const LandmarkScheme scheme = LoadLandmarkScheme(SchemePathForAvatar(path));
-    CheckAvatarAgainstScheme(avatar, scheme);
+    const LandmarkScheme scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
     const int L = scheme.size();
     ExpressionSampler jitter(Mix(o.jitter_seed, a));
     // Light variants: the renderer copies the lights when it is built.
@@ -146,7 +148,7 @@ void ForEachLabelledRender(const RenderSetOptions& o,
       Renderer& renderer = *renderers[f % renderers.size()];
       renderer.Render(frame, &image);
       ProjectOracle(avatar, frame, renderer, xy.data(), vis.data());
-      LabelledRender lr{static_cast<int>(a), f, plan[f], &image, xy.data(), vis.data(), L};
+      LabelledRender lr{static_cast<int>(a), f, plan[f], &image, xy.data(), vis.data(), L, &scheme};
       fn(lr);
     }
   }
@@ -213,7 +215,7 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
     ForEachLabelledRender(o.set, [&](const LabelledRender& r) {
       if (!trainer) {
         trainer = std::make_unique<KazemiTrainer>(o.train, r.points);
-        scheme = LoadLandmarkScheme(AssetDir() + "/avatars/landmark_scheme.json");
+        scheme = *r.scheme;
         if (scheme.size() != r.points)
           throw InputError("train-landmarks: scheme has " + std::to_string(scheme.size()) +
                            " landmarks, renders " + std::to_string(r.points));
@@ -223,6 +225,10 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
           part_trainers.push_back(std::make_unique<KazemiTrainer>(
               o.train, static_cast<int>(part_indices.back().size())));
         }
+      } else if (r.scheme->name != scheme.name) {
+        throw InputError("train-landmarks: " + o.set.avatars[r.avatar] + ": scheme " +
+                         r.scheme->name + ", the first avatar's is " + scheme.name +
+                         " (one model has one scheme: pass --scheme)");
       }
       add_parts(*r.image, r.oracle_xy);
       shapes.insert(shapes.end(), r.oracle_xy, r.oracle_xy + 2 * r.points);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "assets/expression_distribution.h"
+#include "landmarks/anchors.h"
 #include "landmarks/detector.h"
 #include "landmarks/kazemi_trainer.h"
 #include "render/image.h"
@@ -40,6 +41,9 @@ struct JitterOptions {
 
 struct RenderSetOptions {
   std::vector<std::string> avatars = {"amara", "kenji", "lukas"};  // built-in names or paths
+  // --anchors, --scheme (landmarks/anchors.h) for every avatar; all avatars
+  // must resolve to the same scheme. `anchors.anchors` needs a single avatar.
+  AnchorOptions anchors;
   int frames_per_avatar = 500;
   // Which distribution each frame's expression comes from, by share
   // (AssignDistributions: exact counts per avatar, interleaved, the same for
@@ -76,6 +80,7 @@ struct LabelledRender {
   const float* oracle_xy;            // L (x, y) pixels
   const uint8_t* oracle_visibility;  // L flags
   int points = 0;
+  const LandmarkScheme* scheme = nullptr;  // the avatar's scheme (L landmarks)
 };
 
 // Renders the set avatar by avatar, frame by frame, and calls `fn` for each

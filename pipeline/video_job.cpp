@@ -475,8 +475,7 @@ Setup Load(const VideoJobOptions& o) {
   Setup s;
   const std::string avatar_path = ResolveAvatar(o.avatar);
   s.avatar = LoadAvatar(avatar_path);
-  s.scheme = LoadLandmarkScheme(SchemePathForAvatar(avatar_path));
-  CheckAvatarAgainstScheme(s.avatar, s.scheme);
+  s.scheme = ApplyAvatarLandmarks(avatar_path, o.anchors, &s.avatar).scheme;
   s.regions = MetricRegionsOf(s.scheme);
 
   s.seq_paths.push_back(o.gt);

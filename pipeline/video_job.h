@@ -44,6 +44,8 @@
 #include <string>
 #include <vector>
 
+#include "landmarks/anchors.h"
+
 namespace ae {
 
 constexpr int kVideoBandHeight = 32;    // label band above the panels, px
@@ -51,6 +53,7 @@ constexpr int kVideoStripHeight = 160;  // error strip below the panels, px
 
 struct VideoJobOptions {
   std::string avatar;                  // built-in name or .gltf/.glb path; empty = default
+  AnchorOptions anchors;               // --anchors, --scheme (landmarks/anchors.h)
   std::string gt;                      // GT coefficients: .npy, .npz, .csv or .json
   std::vector<std::string> preds;      // predictions, same formats; at least one
   std::string gt_format, pred_format;  // npy, npz, csv, json; empty = by extension

@@ -188,8 +188,9 @@ WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& o) {
       kit = std::make_unique<AvatarKit>();
       const std::string path = ResolveAvatar(LocateSource(src.avatar, o.results));
       kit->avatar = LoadAvatar(path);
-      kit->scheme = LoadLandmarkScheme(SchemePathForAvatar(path));
-      CheckAvatarAgainstScheme(kit->avatar, kit->scheme);
+      AnchorOptions ao = o.anchors;
+      if (ao.scheme.empty()) ao.scheme = r.settings.scheme;
+      kit->scheme = ApplyAvatarLandmarks(path, ao, &kit->avatar).scheme;
       kit->decoder = std::make_unique<Decoder>(kit->avatar);
       kit->renderer = std::make_unique<Renderer>(kit->avatar, ro);
       kit->method = std::make_unique<LandmarkMethod>(

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "landmarks/anchors.h"
+
 namespace ae {
 
 constexpr int kWorstFramesCaptionHeight = 64;
@@ -28,6 +30,9 @@ struct WorstFramesOptions {
   double scale = 0.5;            // cell = render size x scale, in [0.1, 2]
   int threads = 0;               // render threads; 0 = all hardware threads
   std::string out;               // gallery .png (written atomically)
+  // --anchors, --scheme of the scoring run (landmarks/anchors.h); an empty
+  // scheme = the results' settings.scheme.
+  AnchorOptions anchors;
 
   // Empty when valid, else one line naming the flag, its value and the constraint.
   std::string Validate() const;

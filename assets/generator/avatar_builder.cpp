@@ -182,6 +182,88 @@ std::vector<Anchor> PlaceLandmarks(const BuiltAvatar& a) {
   return out;
 }
 
+// The 68 iBUG 300-W points on the curves PlaceLandmarks uses: the same jaw
+// rays (17, the iBUG count), 5 points per brow on the brow centre line (ends
+// as ours), the bridge from the nasion to the tip (4) and the 5 nose-base
+// points as ours, 6 per eye on the lid margins (corners, the upper and lower
+// margins at 1/3 and 2/3 of the slit), the outer lip at 0, +-0.3 and +-0.6 of
+// the mouth half-width plus the corners (12) and the inner lip (seam) at 0
+// and +-0.5 plus the corners (8), so (61, 67), (62, 66), (63, 65) share x.
+std::vector<Anchor> PlaceIbugLandmarks(const BuiltAvatar& a) {
+  const Identity& id = a.identity;
+  const SkinRig& rig = *a.skin;
+  const Placer pl(a);
+  std::vector<Anchor> out;
+  auto vis = [&](double x, double y) { out.push_back(pl.AtVertex(pl.Visible(x, y))); };
+  auto at = [&](uint32_t v) { out.push_back(pl.AtVertex(v)); };
+
+  for (int k = 0; k < 17; ++k) {
+    const double t = kPi * k / 16.0;
+    out.push_back(pl.AtVertex(pl.Extreme(0.0, -0.004, -std::cos(t), -std::sin(t))));
+  }
+  auto brow_y = [&](double ax) {
+    const double tb = std::clamp((ax - 0.010) / 0.045, 0.0, 1.0);
+    return id.brow_y + 0.004 * std::sin(kPi * tb);
+  };
+  for (int k = 0; k < 5; ++k) {
+    const double ax = 0.056 - 0.042 * k / 4.0;
+    vis(-ax, brow_y(ax));
+  }
+  for (int k = 0; k < 5; ++k) {
+    const double ax = 0.014 + 0.042 * k / 4.0;
+    vis(ax, brow_y(ax));
+  }
+  const double tip_y = id.subnasale_y + 0.007;
+  for (int k = 0; k < 4; ++k) vis(0.0, 0.008 + (tip_y - 0.008) * k / 3.0);
+  for (int k = 0; k < 5; ++k) {
+    const double x = (-1.0 + 0.5 * k) * id.nose_half_width * 0.62;
+    vis(x, id.subnasale_y + (k == 2 ? 0.0 : 0.0016));
+  }
+  // Eyes: the right eye's slit runs outer -> inner (image left to right), the
+  // left eye's inner -> outer, as iBUG's 36-41 and 42-47 do.
+  for (int sign : {-1, 1}) {
+    const Slit& s = rig.eye(sign);
+    const int n = s.c1 - s.c0;
+    auto col = [&](double f) { return static_cast<int>(std::lround(f * n)); };
+    at(s.upper[0]);
+    at(s.upper[col(1.0 / 3.0)]);
+    at(s.upper[col(2.0 / 3.0)]);
+    at(s.upper[n]);
+    at(s.lower[col(2.0 / 3.0)]);
+    at(s.lower[col(1.0 / 3.0)]);
+  }
+  {
+    const Slit& s = rig.mouth();
+    const double hw = rig.mouth_half_width();
+    const double fo[5] = {-0.6, -0.3, 0.0, 0.3, 0.6};
+    const double fi[3] = {-0.5, 0.0, 0.5};
+    auto seam_col = [&](double x) {
+      int best = s.c0;
+      for (int c = s.c0; c <= s.c1; ++c)
+        if (std::abs(rig.Base(s.upper[c - s.c0]).x - x) <
+            std::abs(rig.Base(s.upper[best - s.c0]).x - x))
+          best = c;
+      return best - s.c0;
+    };
+    const double sy = rig.seam_y(rig.columns() / 2);
+    vis(-hw - 0.0015, sy);
+    for (double f : fo) vis(f * hw, sy + rig.UpperLipHeight(f * hw));
+    vis(hw + 0.0015, sy);
+    for (int k = 4; k >= 0; --k) vis(fo[k] * hw, sy - rig.LowerLipHeight(fo[k] * hw));
+    at(s.upper.front());
+    for (double f : fi) at(s.upper[seam_col(f * hw)]);
+    at(s.upper.back());
+    for (int k = 2; k >= 0; --k) at(s.lower[seam_col(fi[k] * hw)]);
+  }
+  const auto& scheme = IbugScheme();
+  if (out.size() != scheme.size()) throw std::logic_error("iBUG landmark count != scheme");
+  for (size_t i = 0; i < out.size(); ++i) {
+    out[i].name = scheme[i].name;
+    out[i].region = scheme[i].region;
+  }
+  return out;
+}
+
 // Lip contact on the mouth slit: one pair per interior seam column (upper =
 // grid vertex, lower = its copy; the shared corner vertices never part). Each
 // pair moves the grid rows of its own column: above the seam (upper side)
@@ -239,6 +321,7 @@ BuiltAvatar BuildAvatar(const Identity& id) {
   const uint32_t cheek = a.skin->GridVertex(a.skin->eye(1).row - 8, a.skin->columns() * 3 / 4 - 12);
   a.surfaces.push_back(MakeEars(*a.head, a.surfaces[0].uvs[cheek]));
   a.landmarks = PlaceLandmarks(a);
+  a.ibug_landmarks = PlaceIbugLandmarks(a);
   a.lip_seam = MakeLipSeam(*a.skin);
 
   // Camera: frontal, slightly above eye height, looking slightly down at the

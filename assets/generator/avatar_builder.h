@@ -57,6 +57,9 @@ struct BuiltAvatar {
   std::unique_ptr<SkinRig> skin;  // kept for the texture painter
   std::vector<Surface> surfaces;  // [0] = head skin + lips
   std::vector<Anchor> landmarks;  // in LandmarkScheme() order
+  // The iBUG 300-W points on the same feature curves, in IbugScheme() order
+  // (written as the NAME.ibug-68.anchors.json sidecar, not into the glTF).
+  std::vector<Anchor> ibug_landmarks;
   LipSeam lip_seam;
   NodePose camera;
   double yfov = 0.55;  // radians

@@ -3,12 +3,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
 
 #include <tiny_gltf.h>
 
 #include "assets/arkit.h"
+#include "assets/generator/landmark_scheme.h"
 #include "decoder/error.h"
 
 namespace ae::assets {
@@ -389,6 +391,26 @@ ExportStats WriteAvatarGltf(const std::string& dir, const BuiltAvatar& avatar) {
     Value::Object root;
     root["avatar_eval"] = Value(std::move(ae));
     m.extras = Value(std::move(root));
+  }
+
+  // The iBUG anchors sidecar (landmarks/anchors.h): triangles in the merged
+  // order the loader builds (nodes 0..kMaterialCount-1, one primitive each).
+  if (!avatar.ibug_landmarks.empty()) {
+    std::vector<uint32_t> offset(kMaterialCount + 1, 0);
+    for (const auto& [key, value] : tri_map)
+      offset[value.first + 1] = std::max(offset[value.first + 1], value.second + 1);
+    for (int k = 0; k < kMaterialCount; ++k) offset[k + 1] += offset[k];
+    std::vector<SidecarAnchor> anchors;
+    for (const Anchor& a : avatar.ibug_landmarks) {
+      const auto it = tri_map.find({a.surface, a.triangle});
+      if (it == tri_map.end())
+        throw ae::InternalError(name + ": iBUG landmark " + a.name + " lost");
+      anchors.push_back({a.name, offset[it->second.first] + it->second.second, a.barycentric});
+    }
+    const std::string sidecar_path = dir + "/" + name + ".ibug-68.anchors.json";
+    std::ofstream f(sidecar_path, std::ios::binary);
+    f << AnchorsSidecarJson("ibug-68", anchors);
+    if (!f) throw ae::IoError(sidecar_path + ": cannot write the iBUG anchors");
   }
 
   m.buffers[0].uri = name + ".bin";

@@ -30,7 +30,34 @@ std::vector<SchemeLandmark> Make() {
   return s;
 }
 
+std::vector<SchemeLandmark> MakeIbug() {
+  std::vector<SchemeLandmark> s;
+  auto add = [&](const std::string& name, const char* region) { s.push_back({name, region}); };
+  auto n = [](const char* p, int i) { return std::string(p) + std::to_string(i); };
+  for (int i = 0; i < 17; ++i) add(n("jaw_", i), "jaw");
+  for (int i = 0; i < 5; ++i) add(n("brow_right_", i), "eyebrows");  // outer -> inner
+  for (int i = 0; i < 5; ++i) add(n("brow_left_", i), "eyebrows");   // inner -> outer
+  for (int i = 0; i < 4; ++i) add(n("nose_bridge_", i), "nose");     // nasion -> tip
+  for (int i = 0; i < 5; ++i) add(n("nose_base_", i), "nose");       // right -> left
+  for (int i = 0; i < 6; ++i) add(n("eye_right_", i), "eyes");
+  for (int i = 0; i < 6; ++i) add(n("eye_left_", i), "eyes");
+  add("mouth_outer_corner_right", "mouth");
+  for (int i = 0; i < 5; ++i) add(n("mouth_outer_upper_", i), "mouth");  // right -> left
+  add("mouth_outer_corner_left", "mouth");
+  for (int i = 0; i < 5; ++i) add(n("mouth_outer_lower_", i), "mouth");  // left -> right
+  add("mouth_inner_corner_right", "mouth");
+  for (int i = 0; i < 3; ++i) add(n("mouth_inner_upper_", i), "mouth");  // right -> left
+  add("mouth_inner_corner_left", "mouth");
+  for (int i = 0; i < 3; ++i) add(n("mouth_inner_lower_", i), "mouth");  // left -> right
+  return s;
+}
+
 }  // namespace
+
+const std::vector<SchemeLandmark>& IbugScheme() {
+  static const std::vector<SchemeLandmark> s = MakeIbug();
+  return s;
+}
 
 const std::vector<SchemeLandmark>& LandmarkScheme() {
   static const std::vector<SchemeLandmark> s = Make();
@@ -86,6 +113,24 @@ std::string LandmarkSchemeJson() {
   nlohmann::ordered_json mirror = nlohmann::ordered_json::array();
   for (const auto& p : MirrorPairs()) mirror.push_back({p.first, p.second});
   j["mirrorPairs"] = mirror;
+  return j.dump(2) + "\n";
+}
+
+std::string AnchorsSidecarJson(const std::string& scheme,
+                               const std::vector<SidecarAnchor>& anchors) {
+  nlohmann::ordered_json j;
+  j["schema"] = "avatar-eval/anchors";
+  j["version"] = 1;
+  j["scheme"] = scheme;
+  nlohmann::ordered_json lms = nlohmann::ordered_json::array();
+  for (const SidecarAnchor& a : anchors) {
+    nlohmann::ordered_json o;
+    o["name"] = a.name;
+    o["triangle"] = a.triangle;
+    o["barycentric"] = {a.barycentric.x, a.barycentric.y, a.barycentric.z};
+    lms.push_back(o);
+  }
+  j["landmarks"] = lms;
   return j.dump(2) + "\n";
 }
 

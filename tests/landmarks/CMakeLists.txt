@@ -2,6 +2,8 @@
 # that render built-in avatars need the `avatars` target.
 ae_add_test(NAME landmarks_scheme_test SOURCES scheme_test.cpp
   LIBS ae_landmarks nlohmann_json::nlohmann_json)
+ae_add_test(NAME landmarks_anchors_test SOURCES anchors_test.cpp
+  LIBS ae_landmarks nlohmann_json::nlohmann_json)
 ae_add_test(NAME landmarks_io_test SOURCES landmarks_io_test.cpp
   LIBS ae_landmarks nlohmann_json::nlohmann_json)
 ae_add_test(NAME landmarks_oracle_test SOURCES oracle_test.cpp
