@@ -76,7 +76,8 @@ std::string DefaultCacheDir() {
 // anchors sidecar (when the anchors come from one outside that folder).
 std::string AvatarHash(const std::string& gltf_path, const AvatarLandmarks& landmarks) {
   std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(fs::path(gltf_path).parent_path()))
+  const fs::path dir = fs::path(gltf_path).parent_path();
+  for (const auto& e : fs::directory_iterator(dir.empty() ? fs::path(".") : dir))
     if (e.is_regular_file()) files.push_back(e.path().string());
   std::sort(files.begin(), files.end());
   std::string all;

@@ -78,3 +78,15 @@ ae_add_test(NAME user_files_cli_test SOURCES user_files_cli_test.cpp
   SLOW_CASES "UserFilesCli.VideoReadsEveryFormatAtItsOwnRate:UserFilesCli.ManifestWithACsvPredictionAndAnNpzGtPlansAndScores")
 target_compile_definitions(user_files_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(user_files_cli_test avatar-eval avatars)
+
+# Landmark anchors for any avatar: a gltfpack-written, extras-stripped avatar
+# with _L/_R names and a sidecar scored end to end with the oracle.
+ae_add_test(NAME any_avatar_test SOURCES any_avatar_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+target_compile_definitions(any_avatar_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(any_avatar_test avatar-eval avatars)
+
+# Vertex sets from a sidecar or derived from the anchors (metrics/geometry.h).
+ae_add_test(NAME vertex_sets_test SOURCES vertex_sets_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+add_dependencies(vertex_sets_test avatars)
