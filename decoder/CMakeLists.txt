@@ -6,6 +6,9 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 # KHR_draco_mesh_compression (Debian libdraco-dev) for the glTF loader.
 find_package(meshoptimizer REQUIRED)
 find_package(draco REQUIRED)
+# OBJ template meshes (Debian libtinyobjloader-dev), the double-precision
+# build so coordinates parse to the nearest double before our float cast.
+find_package(tinyobjloader REQUIRED)
 # Debian's libdraco (shared and static) carries its own copy of tinygltf, a
 # different version whose symbols would replace libtinygltf's in our
 # binaries. So Draco lives in a small shared library of ours that links
@@ -28,9 +31,13 @@ add_library(ae_decoder
   coefficient_file.cpp
   coefficient_names.cpp
   resample.cpp
+  obj_reader.cpp
+  ply_reader.cpp
+  template_mesh.cpp
+  vertex_normals.cpp
 )
 target_link_libraries(ae_decoder
   PUBLIC ae_root glm::glm
   PRIVATE ae_warnings TinyGLTF::TinyGLTF OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
           PkgConfig::LIBZIP
-          meshoptimizer::meshoptimizer ae_draco)
+          meshoptimizer::meshoptimizer ae_draco tinyobjloader::tinyobjloader_double)

@@ -9,4 +9,9 @@ int Avatar::coefficient_index(const std::string& name) const {
   return -1;
 }
 
+std::vector<float> Avatar::NeutralCoefficients() const {
+  if (coefficient_kind == CoefficientKind::kPositions) return template_coefficients;
+  return std::vector<float>(coefficient_names.size(), 0.0f);
+}
+
 }  // namespace ae

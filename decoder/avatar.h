@@ -85,6 +85,10 @@ struct TextureBasisLayer {
   std::vector<float> delta;                   // width * height * 3, linear RGB
 };
 
+// What an avatar's coefficients are: morph-target weights (glTF avatars) or
+// vertex positions (template meshes, decoder/template_mesh.h).
+enum class CoefficientKind { kWeights, kPositions };
+
 struct Avatar {
   std::string source;  // file path it was loaded from
 
@@ -113,6 +117,21 @@ struct Avatar {
   // Lip pairs and their contact step (extras.avatar_eval.lipContact); absent
   // for avatars that declare none, which decode exactly as morph targets sum.
   std::optional<LipContact> lip_contact;
+
+  // kPositions: coefficient 3 i + k is coordinate k (x, y, z) of vertex i in
+  // the template file's units and frame; the decoder maps it to the world
+  // frame as positions = template_to_world * p (unit scale times the
+  // rotation taking the template's front to +Z and up to +Y), skipped when
+  // template_to_world_is_identity. `targets` and `texture_basis` are empty.
+  CoefficientKind coefficient_kind = CoefficientKind::kWeights;
+  glm::mat3 template_to_world{1.0f};
+  bool template_to_world_is_identity = true;
+  // kPositions: the template's own positions (3 V, file units and frame).
+  std::vector<float> template_coefficients;
+
+  // The coefficients of the neutral face: all zero for weights, the
+  // template's positions for kPositions (coefficient_count() values).
+  std::vector<float> NeutralCoefficients() const;
 
   int coefficient_count() const { return static_cast<int>(coefficient_names.size()); }
   int triangle_count() const { return static_cast<int>(indices.size() / 3); }

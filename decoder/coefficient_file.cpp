@@ -58,9 +58,32 @@ void CheckFinite(const NamedSequence& s, const std::string& context,
 
 // ---- .npy -----------------------------------------------------------------
 
+// (T, V, 3) positions as (T, V * 3) when the options allow it; any other
+// rank-3 shape is an error naming `context` and the shape.
+NpyArray FlattenVertexTriples(NpyArray a, const std::string& context) {
+  if (a.shape.size() != 3) return a;
+  if (a.shape[2] != 3)
+    throw InputError(context + ": shape (" + std::to_string(a.shape[0]) + ", " +
+                     std::to_string(a.shape[1]) + ", " + std::to_string(a.shape[2]) +
+                     "): expected (T, V, 3) vertex positions or (T, V*3)");
+  a.shape = {a.shape[0], a.shape[1] * 3};
+  return a;
+}
+
 NamedSequence ReadNpySequence(const std::string& path, const CoefficientFileOptions& o) {
-  const NpyArray a = ReadCoefficientSequence(path);
+  std::vector<size_t> shape;
+  NpyArray a;
+  if (o.vertex_positions) {
+    a = ReadNpy(path);
+    shape = a.shape;
+    if (a.shape.size() == 3) a = FlattenVertexTriples(std::move(a), path);
+    if (a.shape.size() != 2) a = ReadCoefficientSequence(path);  // its rank message
+  } else {
+    a = ReadCoefficientSequence(path);
+    shape = a.shape;
+  }
   NamedSequence s;
+  s.file_shape = shape;
   s.frames = a.rows();
   s.columns = a.cols();
   s.data = a.data;
@@ -134,17 +157,21 @@ NamedSequence ReadNpzSequence(const std::string& path, const CoefficientFileOpti
     }
     return only;
   };
-  const Member* w =
-      pick("weights", [&](const NpyHeader& h) { return is_float(h) && h.shape.size() == 2; });
+  const Member* w = pick("weights", [&](const NpyHeader& h) {
+    return is_float(h) && (h.shape.size() == 2 || (o.vertex_positions && h.shape.size() == 3));
+  });
   if (!w)
     throw InputError(path + ": no (T, D) float array: expected a member 'weights' (members: " +
                      std::to_string(members.size()) + ")");
   const Member* names = pick("names", is_string);
   const std::string wctx = path + ":" + w->name + ".npy";
-  const NpyArray a = ReadNpyBytes(wctx, w->bytes);
+  NpyArray a = ReadNpyBytes(wctx, w->bytes);
+  const std::vector<size_t> shape = a.shape;
+  if (o.vertex_positions) a = FlattenVertexTriples(std::move(a), wctx);
   if (a.shape.size() != 2)
     throw InputError(wctx + ": rank " + std::to_string(a.shape.size()) + ", expected 2 (T, D)");
   NamedSequence s;
+  s.file_shape = shape;
   s.frames = a.rows();
   s.columns = a.cols();
   s.data = a.data;

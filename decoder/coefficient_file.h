@@ -45,6 +45,9 @@ struct CoefficientFileOptions {
   // file with another column count is returned unchecked for its caller to
   // report the shape (pipeline/sequence.h does, then checks the values).
   std::vector<std::string> positional_names;
+  // Vertex positions (a template-mesh avatar): a (T, V, 3) .npy or npz
+  // `weights` array is read as (T, V * 3), row-major (vertex-major, x y z).
+  bool vertex_positions = false;
 };
 
 // A coefficient sequence as a file holds it: named columns (or positional),
@@ -56,6 +59,9 @@ struct NamedSequence {
   double fps = 0;                  // the file's frame rate, Hz; 0 = it states none
   std::vector<double> times;       // frame times, s from the first (CSV); empty = i / fps
   size_t frames = 0, columns = 0;
+  // The array's shape as stored (.npy, .npz), e.g. (T, V, 3); empty for
+  // CSV/JSON. For messages about the shape.
+  std::vector<size_t> file_shape;
   std::vector<float> data;  // frames x columns, row-major, every value finite
 };
 

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "decoder/error.h"
+#include "decoder/vertex_normals.h"
 
 namespace ae {
 namespace {
@@ -84,6 +85,11 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
                        " is not finite");
   }
 
+  if (avatar_.coefficient_kind == CoefficientKind::kPositions) {
+    DecodePositions(weights, frame);
+    return;
+  }
+
   frame->positions.assign(avatar_.positions.begin(), avatar_.positions.end());
   frame->normals.assign(avatar_.normals.begin(), avatar_.normals.end());
   if (frame->normal_dirty.size() != avatar_.positions.size())
@@ -151,6 +157,17 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
     ClampRect(l, &frame->textures[l.texture]);
   }
   frame->applied_layers = std::move(now);
+}
+
+void Decoder::DecodePositions(const float* coords, Frame* frame) const {
+  const size_t v_count = avatar_.positions.size();
+  frame->positions.resize(v_count);
+  const glm::mat3& m = avatar_.template_to_world;
+  for (size_t v = 0; v < v_count; ++v) {
+    const glm::vec3 p(coords[3 * v], coords[3 * v + 1], coords[3 * v + 2]);
+    frame->positions[v] = avatar_.template_to_world_is_identity ? p : m * p;
+  }
+  AreaWeightedNormals(frame->positions, avatar_.indices, avatar_.normals, &frame->normals);
 }
 
 Frame Decoder::Decode(const std::vector<float>& weights) const {

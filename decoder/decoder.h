@@ -27,6 +27,11 @@ class Decoder {
   //               touch, n0 bit-exactly elsewhere,
   //   textures  = clamp(tex0 + sum w_c dtex_c, 0, 1) over the basis layers'
   //               rectangles; textures no layer touches stay empty in the frame.
+  // For an avatar whose coefficients are positions (CoefficientKind::
+  // kPositions, a template mesh): positions = template_to_world * (x, y, z)
+  // of each vertex (the file's values when it is the identity), normals =
+  // AreaWeightedNormals (decoder/vertex_normals.h; the template's normal
+  // where a vertex's sum is zero); no textures, no lip contact.
   // Then, for an avatar with lip_contact, the lip contact step
   // (LipContactStep::Apply) on positions and normals, before anything reads
   // them (oracle, renderer, geometry metrics see the same contact).
@@ -42,6 +47,9 @@ class Decoder {
   const Avatar& avatar() const { return avatar_; }
 
  private:
+  // The kPositions decode of `coords` (3 V values, already checked finite).
+  void DecodePositions(const float* coords, Frame* frame) const;
+
   const Avatar& avatar_;
   // Basis layer indices per coefficient, ascending.
   std::vector<std::vector<int>> layers_of_coefficient_;

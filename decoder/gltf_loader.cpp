@@ -3,9 +3,11 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -25,6 +27,7 @@
 #include "decoder/error.h"
 #include "decoder/gltf_draco.h"
 #include "decoder/gltf_meshopt.h"
+#include "decoder/template_mesh.h"
 #include "decoder/texture_basis.h"
 #include "decoder/texture_transform.h"
 
@@ -1838,6 +1841,16 @@ class Loader {
 }  // namespace
 
 Avatar LoadAvatar(const std::string& path, const LoadOptions& options) {
+  if (IsTemplateMeshPath(path)) {
+    TemplateOptions t;
+    t.descriptor = options.avatar_descriptor;
+    return LoadTemplateAvatar(path, t);
+  }
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".gltf" && ext != ".glb")
+    throw InputError(path + ": avatar file extension '" + ext +
+                     "': expected .gltf, .glb (glTF 2.0), .obj or .ply (template mesh)");
   return Loader(path, options).Load();
 }
 

@@ -17,6 +17,9 @@ struct LoadOptions {
   // extensions that are only used and change what is drawn, dropped landmark
   // anchors. Null: each is printed to stderr as "warning: <line>".
   std::vector<std::string>* warnings = nullptr;
+  // For a template mesh (.obj, .ply): its descriptor JSON (--avatar-descriptor);
+  // empty = NAME.avatar.json beside it (decoder/template_mesh.h).
+  std::string avatar_descriptor;
 };
 
 // Loads any glTF 2.0 file with morph targets (see decoder/README.md for what is
@@ -24,6 +27,9 @@ struct LoadOptions {
 // malformed or unsupported one) whose message names the file and the field,
 // e.g. "head.gltf: meshes[0].primitives[1].attributes.POSITION (accessors[4]): type VEC2,
 // expected VEC3". Loading is single-threaded and deterministic.
+// A path ending in .obj or .ply (any case) is a template mesh and loads with
+// LoadTemplateAvatar (decoder/template_mesh.h); any extension other than
+// .gltf, .glb, .obj and .ply is a kInput error naming it.
 Avatar LoadAvatar(const std::string& path, const LoadOptions& options = {});
 
 }  // namespace ae

@@ -42,7 +42,11 @@ std::string DescribeAvatar(const Avatar& a) {
     o << "  " << t.width << "x" << t.height << "x" << t.channels << "  " << t.name << "\n";
 
   o << "coefficients " << a.coefficient_count() << "\n";
-  for (int c = 0; c < a.coefficient_count(); ++c) {
+  if (a.coefficient_kind == CoefficientKind::kPositions)
+    o << "  vertex positions: x, y, z of each of " << a.vertex_count()
+      << " vertices (template mesh)\n";
+  for (int c = 0; c < a.coefficient_count() && a.coefficient_kind == CoefficientKind::kWeights;
+       ++c) {
     char line[160];
     std::snprintf(line, sizeof(line), "  %3d  %-22s %6zu vertices", c,
                   a.coefficient_names[c].c_str(), a.targets[c].vertices.size());

@@ -40,6 +40,8 @@ AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
   fo.format = o.format;
   fo.timecode_fps = o.timecode_fps;
   fo.positional_names = avatar.coefficient_names;
+  const bool positions = avatar.coefficient_kind == CoefficientKind::kPositions;
+  fo.vertex_positions = positions;
   NamedSequence file = ReadCoefficientFile(path, fo);
   AvatarSequence s;
   s.path = path;
@@ -50,6 +52,17 @@ AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
   const size_t d = static_cast<size_t>(avatar.coefficient_count());
   const size_t t_count = file.frames;
   if (file.names.empty()) {
+    if (positions && file.columns != d) {
+      std::string shape;
+      for (size_t k = 0; k < file.file_shape.size(); ++k)
+        shape += (k ? ", " : "") + std::to_string(file.file_shape[k]);
+      if (file.file_shape.empty())
+        shape = std::to_string(t_count) + ", " + std::to_string(file.columns);
+      const std::string v = std::to_string(avatar.vertex_count());
+      throw InputError(path + ": shape (" + shape + "): expected (T, V*3) = (T, " +
+                       std::to_string(d) + ") or (T, " + v + ", 3) vertex positions of template " +
+                       avatar.source + " (V = " + v + ")");
+    }
     if (file.columns != d)
       throw InputError(path + ": shape (" + std::to_string(t_count) + ", " +
                        std::to_string(file.columns) + "): " + std::to_string(file.columns) +
@@ -184,7 +197,7 @@ CoefficientFrames::CoefficientFrames(const Avatar& avatar, const std::string& co
   if (coeffs.empty()) {
     if (!frames.empty()) throw UsageError("--frames " + frames + ": needs --coeffs");
     seq_.shape = {1, static_cast<size_t>(avatar.coefficient_count())};
-    seq_.data.assign(avatar.coefficient_count(), 0.0f);
+    seq_.data = avatar.NeutralCoefficients();
     return;
   }
   AvatarSequence s = LoadAvatarSequence(coeffs, avatar, options);

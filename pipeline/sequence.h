@@ -41,7 +41,10 @@ struct AvatarSequence {
 };
 
 // Reads `path` and checks it against `avatar`. Positional files (.npy, .npz
-// without names): D == coefficient count (the error names both numbers).
+// without names): D == coefficient count (the error names both numbers); for
+// a template-mesh avatar (CoefficientKind::kPositions) D = 3 V vertex
+// positions, (T, V*3) or (T, V, 3) float32/float64 (the error names the
+// shape and the expected V).
 // Named files: columns mapped by name; columns the avatar lacks are an error
 // listing them unless `ignore_unknown`; coefficients the file lacks are 0
 // (see Warning()). At least one frame; every value finite (the error names
@@ -75,8 +78,8 @@ std::string DescribeSequenceMapping(const std::string& path, const Avatar& avata
 std::pair<int, float> ParseCoefficientSetting(const std::string& text, const Avatar& avatar);
 
 // The coefficient frames a job works on: a (T, D) sequence read with
-// LoadAvatarSequence at its own rate (or, without one, a single all-zero
-// frame: the neutral face), a half-open frame range of it ("A:B", empty =
+// LoadAvatarSequence at its own rate (or, without one, a single frame of
+// Avatar::NeutralCoefficients(): the neutral face), a half-open frame range of it ("A:B", empty =
 // all) and NAME=VALUE overrides applied to every frame. Throws ae::Error
 // (kUsage for a bad range or setting).
 class CoefficientFrames {

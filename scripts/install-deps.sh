@@ -17,6 +17,7 @@ PACKAGES=(
   ffmpeg
   libzip-dev python3-numpy
   libmeshoptimizer-dev libdraco-dev gltfpack draco
+  libtinyobjloader-dev
 )
 
 missing=()

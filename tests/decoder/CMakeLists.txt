@@ -18,3 +18,5 @@ ae_add_test(NAME gltf_extensions_test SOURCES gltf_extensions_test.cpp
 # Lip contact step and its glTF declaration (extras.avatar_eval.lipContact).
 ae_add_test(NAME lip_contact_test SOURCES lip_contact_test.cpp
   LIBS ae_decoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json LABEL fast)
+# Template meshes (OBJ, PLY; NumPy- and Blender-style files) for vertex models.
+ae_add_test(NAME template_mesh_test SOURCES template_mesh_test.cpp LIBS ae_decoder LABEL fast)
