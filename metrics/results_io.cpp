@@ -62,6 +62,7 @@ json SettingsJson(const ScoreSettings& s) {
                          : "not measured: scheme " + s.scheme + " has no inner-lip pairs";
   if (!s.vertex_sets.empty()) o["vertex_sets"] = s.vertex_sets;
   if (!s.landmark_anchors.empty()) o["landmark_anchors"] = s.landmark_anchors;
+  if (!s.anchors_file.empty()) o["anchors_file"] = s.anchors_file;
   o["bootstrap"] = {{"resamples", s.summary.bootstrap.resamples},
                     {"block_frames", s.summary.bootstrap.block_frames},
                     {"seed", s.summary.bootstrap.seed}};
@@ -202,6 +203,7 @@ ScoreSettings ParseSettings(const Reader& r, const json& o) {
     s.summary.closure_measured = r.String(o, "lip_closure", w) == "measured";
   if (o.contains("vertex_sets")) s.vertex_sets = r.String(o, "vertex_sets", w);
   if (o.contains("landmark_anchors")) s.landmark_anchors = r.String(o, "landmark_anchors", w);
+  if (o.contains("anchors_file")) s.anchors_file = r.String(o, "anchors_file", w);
   const json& b = r.Field(o, "bootstrap", w);
   s.summary.bootstrap.resamples = static_cast<int>(r.Integer(b, "resamples", w + "bootstrap."));
   s.summary.bootstrap.block_frames =
@@ -218,6 +220,9 @@ ScoreSettings ParseSettings(const Reader& r, const json& o) {
 std::string SettingsDifference(const ScoreSettings& a, const ScoreSettings& b) {
   const json ja = SettingsJson(a), jb = SettingsJson(b);
   for (auto it = ja.begin(); it != ja.end(); ++it) {
+    // Each avatar of a merge may have its own sidecar: provenance, not a
+    // setting the scores depend on.
+    if (it.key() == "anchors_file") continue;
     if (!jb.contains(it.key()) || jb.at(it.key()) != it.value())
       return "settings." + it.key() + ": " + it.value().dump() + " vs " +
              (jb.contains(it.key()) ? jb.at(it.key()).dump() : "missing");

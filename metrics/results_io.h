@@ -55,6 +55,9 @@ struct ScoreSettings {
   // The anchors' origin (landmarks/anchors.h AvatarLandmarks::origin):
   // "extras", "sidecar" or "anchors"; "" = not recorded.
   std::string landmark_anchors;
+  // The anchors sidecar read (as the job named it), when landmark_anchors is
+  // "sidecar" or "anchors"; worst-frames re-reads it.
+  std::string anchors_file;
 };
 
 // How one input coefficient file was read (pipeline/sequence.h): recorded

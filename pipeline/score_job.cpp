@@ -491,6 +491,7 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   r.settings.summary.closure_measured = !s.scheme.inner_lip_pairs.empty();
   r.settings.vertex_sets = s.geometry.source;
   r.settings.landmark_anchors = s.landmarks.origin;
+  r.settings.anchors_file = s.landmarks.anchors_path;
   r.sequences.push_back(std::move(seq));
   r.sources.push_back(src);
 
@@ -571,6 +572,11 @@ std::string ScoreSummaryText(const ScoreJobResult& result) {
          Value(ms, "geometry.lve_centred_max_mm") + " mm; mean vertex error " +
          Value(ms, "geometry.mve_mm") + " mm; upper-face dynamics deviation " +
          Value(ms, "geometry.fdd_mm") + " mm (abs " + Value(ms, "geometry.fdd_abs_mm") + " mm)\n";
+  out += "landmarks: scheme " + r.settings.scheme + ", anchors from " +
+         (r.settings.landmark_anchors == "extras"
+              ? std::string("the glTF extras")
+              : r.settings.landmark_anchors + " " + r.settings.anchors_file) +
+         "; vertex sets from " + r.settings.vertex_sets + "\n";
   std::snprintf(line, sizeof(line),
                 "%ld frames in %.1f s (%.1f frames/s, %d workers%s); per frame and worker: decode "
                 "%.2f ms, render %.2f ms, landmarks %.2f ms, metrics %.2f ms\n",

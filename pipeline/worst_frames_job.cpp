@@ -190,6 +190,8 @@ WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& o) {
       kit->avatar = LoadAvatar(path);
       AnchorOptions ao = o.anchors;
       if (ao.scheme.empty()) ao.scheme = r.settings.scheme;
+      if (ao.anchors.empty() && r.settings.landmark_anchors == "anchors")
+        ao.anchors = LocateSource(r.settings.anchors_file, o.results);
       kit->scheme = ApplyAvatarLandmarks(path, ao, &kit->avatar).scheme;
       kit->decoder = std::make_unique<Decoder>(kit->avatar);
       kit->renderer = std::make_unique<Renderer>(kit->avatar, ro);

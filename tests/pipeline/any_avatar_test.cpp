@@ -171,6 +171,15 @@ TEST(AnyAvatarCli, PackedStrippedAvatarWithASidecarScoresZeroAgainstItself) {
             std::string::npos)
       << run.out;
   EXPECT_EQ(run.out.find("F1 1"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("landmarks: scheme ibug-68-nolips, anchors from anchors " + dir +
+                         "/mine/nolips.anchors.json; vertex sets from anchors"),
+            std::string::npos)
+      << run.out;
+  // worst-frames re-reads the --anchors file the results name.
+  run = test::RunCli("worst-frames --results " + dir + "/r2/results.json --n 2 --threads 2 --out " +
+                     dir + "/worst.png");
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_TRUE(fs::is_regular_file(d / "worst.png"));
 
   // Without the sidecar: one line saying what to pass.
   fs::remove(d / "head.anchors.json");
