@@ -90,3 +90,11 @@ add_dependencies(any_avatar_test avatar-eval avatars)
 ae_add_test(NAME vertex_sets_test SOURCES vertex_sets_test.cpp
   LIBS ae_pipeline nlohmann_json::nlohmann_json)
 add_dependencies(vertex_sets_test avatars)
+
+# The vertex-model path (issue 12 bar): amara's decoded vertices on an OBJ
+# template (ours and NumPy's) score the same oracle metrics as the glTF, and
+# LVE equals NumPy's CodeTalker computation.
+ae_add_test(NAME vertex_model_test SOURCES vertex_model_test.cpp
+  LIBS ae_pipeline ae_metrics nlohmann_json::nlohmann_json)
+target_compile_definitions(vertex_model_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(vertex_model_test avatar-eval avatars demo_sequences)
