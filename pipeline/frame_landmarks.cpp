@@ -38,8 +38,15 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
   m.image = true;
   const std::string path = model.empty() ? DefaultLandmarkModelPath() : model;
   m.detector.model = path;
-  m.detector.parts = InstalledPartModels(path, scheme);
-  m.first_detector = std::make_unique<LandmarkDetector>(m.detector);
+  try {
+    m.detector.parts = InstalledPartModels(path, scheme);
+    m.first_detector = std::make_unique<LandmarkDetector>(m.detector);
+  } catch (const Error& e) {
+    // A model of another scheme: say which scheme it was checked against.
+    if (e.kind() != Error::Kind::kInput) throw;
+    throw Error(e.kind(), std::string(e.what()) + " (not a model for scheme " + scheme.name +
+                              " of " + std::to_string(scheme.size()) + " landmarks)");
+  }
   const LandmarkDetector& probe = *m.first_detector;
   if (probe.points() != scheme.size())
     throw InputError(path + ": model has " + std::to_string(probe.points()) +

@@ -191,5 +191,41 @@ TEST(AnyAvatarCli, PackedStrippedAvatarWithASidecarScoresZeroAgainstItself) {
                          "beside it (see README \"Any avatar\")\n");
 }
 
+// The built-ins carry anchors for both shipped schemes: --scheme picks one;
+// either scheme's inner lips are shut at rest and open at jawOpen = 1.
+TEST(AnyAvatarCli, BuiltinsScoreWithEitherScheme) {
+  if (!test::HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing";
+  const std::string dir = test::FreshTmpDir("any_avatar_builtin");
+  ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import numpy as np; w = np.zeros((2, 52), "
+                         "np.float32); w[1, 17] = 1; np.save('" +
+                         dir + "/gt.npy', w); np.save('" + dir + "/rest.npy', 0 * w)\"")
+                            .c_str()),
+            0);
+  for (const char* scheme : {"avatar-eval-100", "ibug-68"}) {
+    const std::string out = dir + "/" + scheme;
+    const test::CliRun run =
+        test::RunCli("score --avatar amara --scheme " + std::string(scheme) + " --gt " + dir +
+                     "/gt.npy --pred " + dir +
+                     "/rest.npy --detector oracle --bootstrap 0 --no-cache --out " + out);
+    ASSERT_EQ(run.code, 0) << run.err;
+    const json r = Results(out);
+    EXPECT_EQ(r["settings"]["scheme"], scheme);
+    EXPECT_EQ(r["settings"]["landmark_anchors"],
+              std::string(scheme) == "ibug-68" ? "sidecar" : "extras");
+    EXPECT_EQ(r["settings"]["vertex_sets"], "materials");
+    const json& m = r["pooled"]["metrics"];
+    EXPECT_EQ(m["lip_closure.gt_closed_frames"]["value"], 1.0) << scheme;
+    EXPECT_EQ(m["lip_closure.pred_closed_frames"]["value"], 2.0) << scheme;
+    EXPECT_GT(m["mouth.mse_px2"]["value"].get<double>(), 100.0) << scheme;
+  }
+  // The shipped image model has 100 points: not a model for ibug-68.
+  const test::CliRun run =
+      test::RunCli("score --avatar amara --scheme ibug-68 --gt " + dir + "/gt.npy --pred " + dir +
+                   "/rest.npy --detector image --no-cache");
+  EXPECT_EQ(run.code, 3) << run.err;
+  EXPECT_NE(run.err.find("not a model for scheme ibug-68 of 68 landmarks"), std::string::npos)
+      << run.err;
+}
+
 }  // namespace
 }  // namespace ae
