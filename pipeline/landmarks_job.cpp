@@ -160,7 +160,9 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     info.source = "images " + o.images;
   } else {
     const std::string path = ResolveAvatar(o.avatar);
-    Avatar avatar = LoadAvatar(path);
+    LoadOptions lo;
+    lo.avatar_descriptor = o.avatar_descriptor;
+    Avatar avatar = LoadAvatar(path, lo);
     scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
     make_detector(scheme);
     const CoefficientFrames frames(avatar, o.coeffs, o.frames, o.sets, o.sequence);

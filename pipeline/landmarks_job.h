@@ -31,6 +31,9 @@ std::vector<PartModel> InstalledPartModels(const std::string& model, const Landm
 struct LandmarksJobOptions {
   // Source: either a sequence to render...
   std::string avatar;  // built-in name or .gltf/.glb path; empty = default avatar
+  // --avatar-descriptor: the descriptor of a template-mesh avatar (.obj/.ply,
+  // decoder/template_mesh.h); empty = NAME.avatar.json beside it.
+  std::string avatar_descriptor;
   // Coefficient file (.npy, .npz, .csv, .json; pipeline/sequence.h),
   // processed frame by frame at its own rate, as `render` reads it.
   std::string coeffs;

@@ -53,10 +53,16 @@ void AddSequenceOptions(CLI::App* app, ae::SequenceOptions* o, bool with_fps) {
                 "Ignore named columns the avatar lacks (else an error listing them)");
 }
 
-void AddAvatarOption(CLI::App* app, std::string* avatar) {
+// --avatar, and --avatar-descriptor when `descriptor` is given.
+void AddAvatarOption(CLI::App* app, std::string* avatar, std::string* descriptor = nullptr) {
   app->add_option("--avatar", *avatar,
                   "Built-in avatar name (" + BuiltinList() +
-                      ") or path to a .gltf/.glb; default: the first built-in");
+                      ") or path to a .gltf/.glb, or a template mesh .obj/.ply whose "
+                      "coefficients are vertex positions; default: the first built-in");
+  if (descriptor)
+    app->add_option("--avatar-descriptor", *descriptor,
+                    "Descriptor JSON of a template mesh (unit, up/front, camera, albedo; "
+                    "default: NAME.avatar.json beside it)");
 }
 
 // --anchors and --scheme of a command that needs landmark anchors.
@@ -80,7 +86,7 @@ int main(int argc, char** argv) {
   ae::RenderJobOptions render;
   CLI::App* render_cmd = app.add_subcommand(
       "render", "Render a coefficient sequence (or named coefficients, or the neutral face)");
-  AddAvatarOption(render_cmd, &render.avatar);
+  AddAvatarOption(render_cmd, &render.avatar, &render.avatar_descriptor);
   render_cmd->add_option("--coeffs", render.coeffs,
                          "Coefficient file: .npy (T, D), .npz, .csv (Live Link Face) or .json "
                          "(audio-to-face export); without it and --set: the neutral face");
@@ -131,7 +137,7 @@ int main(int argc, char** argv) {
   bool lmk_no_refine = false;
   CLI::App* lmk_cmd =
       app.add_subcommand("landmarks", "Landmarks of a rendered sequence (or of existing renders)");
-  AddAvatarOption(lmk_cmd, &lmk.avatar);
+  AddAvatarOption(lmk_cmd, &lmk.avatar, &lmk.avatar_descriptor);
   lmk_cmd->add_option("--coeffs", lmk.coeffs,
                       "Coefficient file: .npy (T, D), .npz, .csv (Live Link Face) or .json "
                       "(audio-to-face export), every frame at the file's own rate");
@@ -230,7 +236,7 @@ int main(int argc, char** argv) {
   bool score_no_refine = false, score_no_cache = false, score_no_ci = false;
   CLI::App* score_cmd = app.add_subcommand(
       "score", "Score predicted coefficients against the GT: render, landmarks, metrics");
-  AddAvatarOption(score_cmd, &score.avatar);
+  AddAvatarOption(score_cmd, &score.avatar, &score.avatar_descriptor);
   AddAnchorOptions(score_cmd, &score.anchors);
   score_cmd->add_option("--vertex-sets", score.vertex_sets,
                         "Vertex sets JSON for LVE/MVE/FDD (default: NAME.vertex_sets.json beside "
@@ -386,7 +392,7 @@ int main(int argc, char** argv) {
   bool video_no_overlay = false, video_no_refine = false;
   CLI::App* video_cmd = app.add_subcommand(
       "video", "Side-by-side comparison video (GT | predictions) with landmarks and errors, MP4");
-  AddAvatarOption(video_cmd, &video.avatar);
+  AddAvatarOption(video_cmd, &video.avatar, &video.avatar_descriptor);
   AddAnchorOptions(video_cmd, &video.anchors);
   video_cmd->add_option("--gt", video.gt, "GT coefficients: .npy, .npz, .csv or .json")->required();
   video_cmd

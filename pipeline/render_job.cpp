@@ -25,7 +25,9 @@ RenderJobResult RunRenderJob(const RenderJobOptions& options) {
   if (std::string problem = options.Validate(); !problem.empty()) throw UsageError(problem);
   const auto t0 = std::chrono::steady_clock::now();
 
-  const Avatar avatar = LoadAvatar(ResolveAvatar(options.avatar));
+  LoadOptions lo;
+  lo.avatar_descriptor = options.avatar_descriptor;
+  const Avatar avatar = LoadAvatar(ResolveAvatar(options.avatar), lo);
   const CoefficientFrames frames(avatar, options.coeffs, options.frames, options.sets,
                                  options.sequence);
 

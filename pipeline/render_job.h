@@ -12,6 +12,9 @@ namespace ae {
 
 struct RenderJobOptions {
   std::string avatar;  // built-in name or path to a .gltf/.glb; empty = default avatar
+  // --avatar-descriptor: the descriptor of a template-mesh avatar (.obj/.ply,
+  // decoder/template_mesh.h); empty = NAME.avatar.json beside it.
+  std::string avatar_descriptor;
   // Coefficient file (.npy, .npz, .csv, .json; pipeline/sequence.h), rendered
   // frame by frame at its own rate; empty renders one frame from `sets`, or
   // the neutral face (all coefficients 0) without them.

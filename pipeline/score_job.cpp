@@ -73,8 +73,10 @@ std::string DefaultCacheDir() {
 
 // Content hash of an avatar: every regular file of its folder (glTF, buffer,
 // textures, texture basis), by name and bytes, plus the scheme file and the
-// anchors sidecar (when the anchors come from one outside that folder).
-std::string AvatarHash(const std::string& gltf_path, const AvatarLandmarks& landmarks) {
+// anchors sidecar (when the anchors come from one outside that folder) and a
+// template's --avatar-descriptor.
+std::string AvatarHash(const std::string& gltf_path, const AvatarLandmarks& landmarks,
+                       const std::string& descriptor) {
   std::vector<std::string> files;
   const fs::path dir = fs::path(gltf_path).parent_path();
   for (const auto& e : fs::directory_iterator(dir.empty() ? fs::path(".") : dir))
@@ -85,6 +87,7 @@ std::string AvatarHash(const std::string& gltf_path, const AvatarLandmarks& land
     all += fs::path(f).filename().string() + ":" + HashFile(f) + ";";
   all += "scheme:" + HashFile(landmarks.scheme_path);
   if (!landmarks.anchors_path.empty()) all += ";anchors:" + HashFile(landmarks.anchors_path);
+  if (!descriptor.empty()) all += ";descriptor:" + HashFile(descriptor);
   return Hex16(Fnv1a(all));
 }
 
@@ -140,7 +143,9 @@ struct Setup {
 Setup Load(const ScoreJobOptions& o, bool need_pred) {
   Setup s;
   s.avatar_path = ResolveAvatar(o.avatar);
-  s.avatar = LoadAvatar(s.avatar_path);
+  LoadOptions lo;
+  lo.avatar_descriptor = o.avatar_descriptor;
+  s.avatar = LoadAvatar(s.avatar_path, lo);
   s.landmarks = ApplyAvatarLandmarks(s.avatar_path, o.anchors, &s.avatar);
   s.scheme = s.landmarks.scheme;
   s.regions = MetricRegionsOf(s.scheme);
@@ -186,8 +191,8 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   char range[64];
   std::snprintf(range, sizeof(range), "%ld:%ld", s.begin, s.end);
   s.cache_key_text = std::string("avatar-eval gt landmarks v1\n") + "avatar " +
-                     AvatarHash(s.avatar_path, s.landmarks) + "\n" + "gt " + s.gt_hash +
-                     " frames " + range + "\n" + "detector " + s.method.id + " " +
+                     AvatarHash(s.avatar_path, s.landmarks, o.avatar_descriptor) + "\n" + "gt " +
+                     s.gt_hash + " frames " + range + "\n" + "detector " + s.method.id + " " +
                      s.method.model_hash + "\n" + "render " + std::to_string(s.render.width) + "x" +
                      std::to_string(s.render.height) + " spp " + std::to_string(s.render.spp) +
                      " shadows " + std::to_string(s.render.shadows) + " embree " +

@@ -18,7 +18,10 @@
 namespace ae {
 
 struct ScoreJobOptions {
-  std::string avatar;     // built-in name or .gltf/.glb path; empty = default avatar
+  std::string avatar;  // built-in name or .gltf/.glb path; empty = default avatar
+  // --avatar-descriptor: the descriptor of a template-mesh avatar (.obj/.ply,
+  // decoder/template_mesh.h); empty = NAME.avatar.json beside it.
+  std::string avatar_descriptor;
   AnchorOptions anchors;  // --anchors, --scheme (landmarks/anchors.h)
   // Vertex sets for LVE/MVE/FDD (metrics/geometry.h): a sidecar file; empty =
   // NAME.vertex_sets.json beside the glTF, else the materials, else derived

@@ -474,7 +474,9 @@ void DrawStrip(const Setup& s, const Measures& m, const Layout& l, const VideoJo
 Setup Load(const VideoJobOptions& o) {
   Setup s;
   const std::string avatar_path = ResolveAvatar(o.avatar);
-  s.avatar = LoadAvatar(avatar_path);
+  LoadOptions lo;
+  lo.avatar_descriptor = o.avatar_descriptor;
+  s.avatar = LoadAvatar(avatar_path, lo);
   s.scheme = ApplyAvatarLandmarks(avatar_path, o.anchors, &s.avatar).scheme;
   s.regions = MetricRegionsOf(s.scheme);
 

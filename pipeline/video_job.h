@@ -52,7 +52,10 @@ constexpr int kVideoBandHeight = 32;    // label band above the panels, px
 constexpr int kVideoStripHeight = 160;  // error strip below the panels, px
 
 struct VideoJobOptions {
-  std::string avatar;                  // built-in name or .gltf/.glb path; empty = default
+  std::string avatar;  // built-in name or .gltf/.glb path; empty = default
+  // --avatar-descriptor: the descriptor of a template-mesh avatar (.obj/.ply,
+  // decoder/template_mesh.h); empty = NAME.avatar.json beside it.
+  std::string avatar_descriptor;
   AnchorOptions anchors;               // --anchors, --scheme (landmarks/anchors.h)
   std::string gt;                      // GT coefficients: .npy, .npz, .csv or .json
   std::vector<std::string> preds;      // predictions, same formats; at least one

@@ -94,7 +94,10 @@ add_dependencies(vertex_sets_test avatars)
 # The vertex-model path (issue 12 bar): amara's decoded vertices on an OBJ
 # template (ours and NumPy's) score the same oracle metrics as the glTF, and
 # LVE equals NumPy's CodeTalker computation.
+# The bar's few dozen frames take ~20 s: slow label; a 4-frame run of the
+# same checks stays in the fast subset.
 ae_add_test(NAME vertex_model_test SOURCES vertex_model_test.cpp
-  LIBS ae_pipeline ae_metrics nlohmann_json::nlohmann_json)
+  LIBS ae_pipeline ae_metrics nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO
+  SLOW_CASES "VertexModel.DecodedVerticesOnAnObjTemplateScoreAsTheGltf")
 target_compile_definitions(vertex_model_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(vertex_model_test avatar-eval avatars demo_sequences)
