@@ -24,8 +24,8 @@ LandmarkRegions MetricRegionsOf(const LandmarkScheme& scheme);
 
 // What a detector needs, loaded once and shared read-only.
 struct LandmarkMethod {
-  bool image = false;  // image detector (else the oracle)
-  bool refine = true;  // Ceres refinement after the image detector
+  bool image = false;   // image detector (else the oracle)
+  bool refine = false;  // Ceres refinement after the image detector
   DetectorOptions detector;
   ShapeModel shape_model;
   RefineOptions refine_options;

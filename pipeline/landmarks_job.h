@@ -46,10 +46,11 @@ struct LandmarksJobOptions {
 
   std::string detector = "image";  // "image" (OpenCV, from pixels) or "oracle" (projected mesh)
   std::string model;               // empty = DefaultLandmarkModelPath()
-  // Ceres shape-model refinement after the facemark, image detector only. On
-  // by default: on the held-out bench it lowers the mouth RMSE 0.72 -> 0.66
-  // px and all 0.98 -> 0.96 px (landmarks/README.md).
-  bool refine = true;
+  // Ceres shape-model refinement after the facemark, image detector only.
+  // Off by default: with the model trained on the three-distribution mix it
+  // raises the RMSE of eyes, nose and all on every bench distribution
+  // (landmarks/README.md, "Held-out bench").
+  bool refine = false;
   RefineOptions refine_options;
   FaceFinderOptions face;
   std::string evaluator = "native";  // DetectorOptions::evaluator: native or opencv

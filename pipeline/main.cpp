@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
 
   // landmarks
   ae::LandmarksJobOptions lmk;
-  bool lmk_no_refine = false;
+  bool lmk_refine = false, lmk_no_refine = false;
   CLI::App* lmk_cmd =
       app.add_subcommand("landmarks", "Landmarks of a rendered sequence (or of existing renders)");
   AddAvatarOption(lmk_cmd, &lmk.avatar, &lmk.avatar_descriptor);
@@ -149,7 +149,9 @@ int main(int argc, char** argv) {
   lmk_cmd->add_option("--detector", lmk.detector, "image (OpenCV, from pixels) or oracle")
       ->capture_default_str();
   lmk_cmd->add_option("--model", lmk.model, "Image landmark model (default: the installed one)");
-  lmk_cmd->add_flag("--no-refine", lmk_no_refine, "Skip the Ceres shape-model refinement");
+  lmk_cmd->add_flag("--refine", lmk_refine,
+                    "Ceres shape-model refinement after the image detector");
+  lmk_cmd->add_flag("--no-refine", lmk_no_refine, "No Ceres refinement (the default)");
   lmk_cmd->add_option("--evaluator", lmk.evaluator, "native or opencv (same model, same points)")
       ->capture_default_str();
   AddAnchorOptions(lmk_cmd, &lmk.anchors);
@@ -233,7 +235,7 @@ int main(int argc, char** argv) {
   // score
   ae::ScoreJobOptions score;
   bool score_gt_only = false;
-  bool score_no_refine = false, score_no_cache = false, score_no_ci = false;
+  bool score_refine = false, score_no_refine = false, score_no_cache = false, score_no_ci = false;
   CLI::App* score_cmd = app.add_subcommand(
       "score", "Score predicted coefficients against the GT: render, landmarks, metrics");
   AddAvatarOption(score_cmd, &score.avatar, &score.avatar_descriptor);
@@ -278,7 +280,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   score_cmd->add_option("--landmark-model", score.landmark_model,
                         "Landmark model (default: the installed one)");
-  score_cmd->add_flag("--no-refine", score_no_refine, "Image detector without Ceres refinement");
+  score_cmd->add_flag("--refine", score_refine,
+                      "Ceres shape-model refinement after the image detector");
+  score_cmd->add_flag("--no-refine", score_no_refine, "No Ceres refinement (the default)");
   score_cmd
       ->add_option("--closure-threshold", score.closure_threshold_px,
                    "Lip closure: every inner-lip pair within this many px")
@@ -389,7 +393,7 @@ int main(int argc, char** argv) {
 
   // video
   ae::VideoJobOptions video;
-  bool video_no_overlay = false, video_no_refine = false;
+  bool video_no_overlay = false, video_refine = false, video_no_refine = false;
   CLI::App* video_cmd = app.add_subcommand(
       "video", "Side-by-side comparison video (GT | predictions) with landmarks and errors, MP4");
   AddAvatarOption(video_cmd, &video.avatar, &video.avatar_descriptor);
@@ -433,7 +437,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   video_cmd->add_option("--landmark-model", video.landmark_model,
                         "Image landmark model (default: the installed one)");
-  video_cmd->add_flag("--no-refine", video_no_refine, "Image detector without Ceres refinement");
+  video_cmd->add_flag("--refine", video_refine,
+                      "Ceres shape-model refinement after the image detector");
+  video_cmd->add_flag("--no-refine", video_no_refine, "No Ceres refinement (the default)");
   video_cmd->add_flag("--no-overlay", video_no_overlay, "Do not draw the landmarks");
   video_cmd
       ->add_option("--closure-threshold", video.closure_threshold_px,
@@ -493,7 +499,8 @@ int main(int argc, char** argv) {
       const auto [w, h] = ae::WriteContactSheet(sheet);
       std::fprintf(stderr, "wrote %s (%dx%d)\n", sheet.out.c_str(), w, h);
     } else if (*lmk_cmd) {
-      lmk.refine = !lmk_no_refine;
+      if (lmk_refine && lmk_no_refine) throw ae::UsageError("--refine and --no-refine: pass one");
+      lmk.refine = lmk_refine;
       const ae::LandmarksJobResult r = ae::RunLandmarksJob(lmk);
       if (!r.warning.empty()) std::fprintf(stderr, "avatar-eval: warning: %s\n", r.warning.c_str());
       std::fprintf(stderr, "landmarks of %ld frames (face found on %ld) to %s.npy in %.2f s\n",
@@ -520,7 +527,9 @@ int main(int argc, char** argv) {
       }
       std::cout << ae::RunBenchLandmarksJob(bench).table;
     } else if (*score_cmd) {
-      score.refine = !score_no_refine;
+      if (score_refine && score_no_refine)
+        throw ae::UsageError("--refine and --no-refine: pass one");
+      score.refine = score_refine;
       score.use_cache = !score_no_cache;
       if (score_no_ci) score.summary.bootstrap.resamples = 0;
       if (score_gt_only) {
@@ -560,7 +569,9 @@ int main(int argc, char** argv) {
       return r.fail ? ae::kExitRegression : ae::kExitOk;
     } else if (*video_cmd) {
       video.overlay = !video_no_overlay;
-      video.refine = !video_no_refine;
+      if (video_refine && video_no_refine)
+        throw ae::UsageError("--refine and --no-refine: pass one");
+      video.refine = video_refine;
       const ae::VideoJobResult r = ae::RunVideoJob(video);
       for (const std::string& w : r.warnings)
         std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());

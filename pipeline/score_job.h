@@ -48,7 +48,7 @@ struct ScoreJobOptions {
 
   std::string detector = "image";  // "image" (OpenCV on the renders) or "oracle"
   std::string landmark_model;      // empty = DefaultLandmarkModelPath()
-  bool refine = true;              // Ceres shape refinement (image detector)
+  bool refine = false;             // Ceres shape refinement (image detector)
   RefineOptions refine_options;
 
   std::string model_name;   // label of the model; empty = the prediction file's stem

@@ -77,7 +77,7 @@ struct VideoJobOptions {
   std::string frames;               // "A:B" half-open range of input frames; empty = all
   std::string detector = "oracle";  // "oracle" or "image"
   std::string landmark_model;       // image detector model; empty = the installed one
-  bool refine = true;               // Ceres refinement (image detector)
+  bool refine = false;              // Ceres refinement (image detector)
   bool overlay = true;              // draw the landmarks on the panels
   double closure_threshold_px = 2.0;
   double window_seconds = 2.0;    // the strip shows +- this around the current frame
