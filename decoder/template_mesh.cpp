@@ -279,9 +279,13 @@ Avatar TemplateAvatarFromMesh(const PolygonMesh& mesh, const std::string& source
 
   Camera cam;
   if (d.has_camera) {
-    const glm::dmat4 m4 = d.camera_matrix ? d.matrix : LookAt(d.position, d.target);
-    cam.camera_to_world =
-        glm::mat4(a.template_to_world_is_identity ? m4 : glm::dmat4(to_world) * m4);
+    // position/target looked at in the world frame, whose +Y is the
+    // template's up; a matrix is carried into it as a whole.
+    const glm::dmat4 m4 =
+        d.camera_matrix
+            ? (a.template_to_world_is_identity ? d.matrix : glm::dmat4(to_world) * d.matrix)
+            : LookAt(to_world * d.position, to_world * d.target);
+    cam.camera_to_world = glm::mat4(m4);
   }
   // The framing rule (template_mesh.h) on the world bounding box.
   glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);

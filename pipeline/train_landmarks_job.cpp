@@ -87,6 +87,10 @@ void ForEachLabelledRender(const RenderSetOptions& o,
   for (size_t a = 0; a < o.avatars.size(); ++a) {
     const std::string path = ResolveAvatar(o.avatars[a]);
     Avatar avatar = LoadAvatar(path);
+    if (avatar.coefficient_kind == CoefficientKind::kPositions)
+      throw UsageError(path +
+                       ": a template mesh (coefficients are vertex positions) cannot be "
+                       "sampled: training and bench renders drive morph-target weights");
     const LandmarkScheme scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
     const int L = scheme.size();
     ExpressionSampler jitter(Mix(o.jitter_seed, a));

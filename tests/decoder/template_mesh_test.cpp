@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "decoder/coefficient_file.h"
 #include "decoder/decoder.h"
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
@@ -175,6 +176,7 @@ TEST(TemplateMesh, DescriptorUnitsFrameAlbedoAndCamera) {
   EXPECT_EQ(a.materials[0].base_color_factor, glm::vec4(0.25f, 0.5f, 1.0f, 1.0f));
   const glm::mat4& m = a.camera->camera_to_world;
   EXPECT_NEAR(m[3].z, 0.6f, 1e-6f);  // 600 mm in front, in metres
+  EXPECT_NEAR(m[1].y, 1.0f, 1e-6f);  // the camera's up is the template's up (+Z)
   EXPECT_NEAR(a.camera->yfov, 20 * M_PI / 180, 1e-7);
   EXPECT_NEAR(a.camera->znear, 0.05f, 1e-8f);
   EXPECT_NEAR(a.camera->zfar, 5.0f, 1e-6f);
@@ -188,6 +190,30 @@ TEST(TemplateMesh, DescriptorUnitsFrameAlbedoAndCamera) {
   LoadOptions lo;
   lo.avatar_descriptor = dir + "/other.json";
   EXPECT_NEAR(LoadAvatar(dir + "/t.obj", lo).positions[1].x, 10.0f, 1e-5f);
+}
+
+// (T, V, 3) positions, as NumPy saves them in .npy and .npz, read as
+// (T, V*3) for a template avatar only.
+TEST(TemplateMesh, VertexTriplesFromNumpyReadAsRows) {
+  if (!test::HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing";
+  const std::string dir = test::FreshTmpDir("triples");
+  ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import numpy as np; "
+                         "a = np.arange(42, dtype=np.float64).reshape(2, 7, 3) / 8; "
+                         "np.save('" +
+                         dir + "/seq.npy', a); np.savez('" + dir + "/seq.npz', weights=a)\"")
+                            .c_str()),
+            0);
+  CoefficientFileOptions o;
+  o.vertex_positions = true;
+  for (const char* name : {"seq.npy", "seq.npz"}) {
+    const NamedSequence s = ReadCoefficientFile(dir + "/" + name, o);
+    EXPECT_EQ(s.frames, 2u) << name;
+    ASSERT_EQ(s.columns, 21u) << name;
+    EXPECT_EQ(s.file_shape, (std::vector<size_t>{2, 7, 3})) << name;
+    for (size_t i = 0; i < 42; ++i) EXPECT_EQ(s.data[i], i / 8.0f) << name << " " << i;
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadCoefficientFile(dir + "/seq.npy", {}); }),
+            dir + "/seq.npy: shape (2, 7, 3): rank 3, expected 2 (T, D)");
 }
 
 TEST(TemplateMesh, DescriptorErrorsNameTheFieldAndValue) {
