@@ -1,5 +1,7 @@
 #include "pipeline/bench_landmarks_job.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +40,29 @@ bool Closed(const LandmarkRegions& regions, const float* xy, const uint8_t* vis,
 std::string Fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof(b), f, v);
+  return b;
+}
+
+const std::vector<std::string>& RegionNames() {
+  static const std::vector<std::string> names = {"jaw", "eyebrows", "eyes", "nose", "mouth", "all"};
+  return names;
+}
+
+BenchVariant VariantOf(const std::string& name, const Acc& acc, double frames_found) {
+  BenchVariant b;
+  b.name = name;
+  for (const auto& reg : RegionNames()) {
+    const auto n_it = acc.n.find(reg);
+    const double n = std::max<long>(1, n_it == acc.n.end() ? 0 : n_it->second);
+    b.rmse[reg] = std::sqrt((acc.sq.count(reg) ? acc.sq.at(reg) : 0.0) / n);
+    b.mean[reg] = (acc.dist.count(reg) ? acc.dist.at(reg) : 0.0) / n;
+  }
+  b.closure_tp = acc.tp, b.closure_fp = acc.fp, b.closure_fn = acc.fn, b.closure_tn = acc.tn;
+  b.closure_precision = acc.tp + acc.fp ? double(acc.tp) / (acc.tp + acc.fp) : 0;
+  b.closure_recall = acc.tp + acc.fn ? double(acc.tp) / (acc.tp + acc.fn) : 0;
+  const double pr = b.closure_precision + b.closure_recall;
+  b.closure_f1 = pr > 0 ? 2 * b.closure_precision * b.closure_recall / pr : 0;
+  b.ms_per_frame = acc.ms / std::max(1.0, frames_found);
   return b;
 }
 
@@ -90,7 +115,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   const ShapeModel shape_model = ReadShapeModel(model + ".shape.npy");
 
   BenchLandmarksResult res;
-  const std::vector<std::string> names = {"jaw", "eyebrows", "eyes", "nose", "mouth", "all"};
+  const std::vector<std::string>& names = RegionNames();
   std::vector<float> det, ref;
   std::vector<uint8_t> all_visible;  // the image detector reports every point
   const long total =
@@ -109,7 +134,10 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
     bd.expression_seed = set.expression_seed;
     bd.jitter_seed = set.jitter_seed;
     Acc acc[2];
+    std::vector<std::array<Acc, 2>> avatar_acc(set.avatars.size());
+    std::vector<long> avatar_found(set.avatars.size(), 0);
     ForEachLabelledRender(set, [&](const LabelledRender& r) {
+      std::array<Acc, 2>& aacc = avatar_acc.at(r.avatar);
       if (r.scheme->name != scheme.name)
         throw InputError("bench-landmarks: " + set.avatars[r.avatar] + ": scheme " +
                          r.scheme->name + ", the first avatar's is " + scheme.name +
@@ -124,6 +152,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
       const bool found = detector.Detect(*r.image, det.data());
       if (found) {
         ++bd.found;
+        ++avatar_found[r.avatar];
         const DetectorTimings& t = detector.last_timings();
         bd.face_ms += t.face_ms;
         bd.convert_ms += t.convert_ms;
@@ -135,6 +164,8 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
         const double base_ms = t.face_ms + t.convert_ms + t.fit_ms;
         acc[0].ms += base_ms;
         acc[1].ms += base_ms + rms;
+        aacc[0].ms += base_ms;
+        aacc[1].ms += base_ms + rms;
         for (int v = 0; v < 2; ++v) {
           const float* p = v == 0 ? det.data() : ref.data();
           for (int i = 0; i < L; ++i) {
@@ -142,42 +173,39 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
                          dy = p[2 * i + 1] - r.oracle_xy[2 * i + 1];
             const double d2 = dx * dx + dy * dy;
             for (const std::string& reg : {scheme.landmark_regions[i], std::string("all")}) {
-              acc[v].sq[reg] += d2;
-              acc[v].dist[reg] += std::sqrt(d2);
-              acc[v].n[reg] += 1;
+              for (Acc* a : {&acc[v], &aacc[v]}) {
+                a->sq[reg] += d2;
+                a->dist[reg] += std::sqrt(d2);
+                a->n[reg] += 1;
+              }
             }
           }
           const bool closed = Closed(regions, p, all_visible.data(), o.closure_px);
-          if (closed && oracle_closed) ++acc[v].tp;
-          if (closed && !oracle_closed) ++acc[v].fp;
-          if (!closed && oracle_closed) ++acc[v].fn;
-          if (!closed && !oracle_closed) ++acc[v].tn;
+          for (Acc* a : {&acc[v], &aacc[v]}) {
+            if (closed && oracle_closed) ++a->tp;
+            if (closed && !oracle_closed) ++a->fp;
+            if (!closed && oracle_closed) ++a->fn;
+            if (!closed && !oracle_closed) ++a->tn;
+          }
         }
       } else if (oracle_closed) {
         // A missed face cannot report a closure: it counts against recall.
-        ++acc[0].fn;
-        ++acc[1].fn;
+        for (Acc* a : {&acc[0], &acc[1], &aacc[0], &aacc[1]}) ++a->fn;
       }
       if (progress) progress->Update(++done);
     });
     const double nf = std::max<long>(1, bd.found);
     bd.face_ms /= nf, bd.convert_ms /= nf, bd.fit_ms /= nf, bd.refine_ms /= nf;
     for (int v = 0; v < 2; ++v) {
-      BenchVariant b;
-      b.name = detector.id() + (v ? "+ceres" : "");
-      for (const auto& reg : names) {
-        const double n = std::max<long>(1, acc[v].n[reg]);
-        b.rmse[reg] = std::sqrt(acc[v].sq[reg] / n);
-        b.mean[reg] = acc[v].dist[reg] / n;
-      }
-      b.closure_tp = acc[v].tp, b.closure_fp = acc[v].fp, b.closure_fn = acc[v].fn,
-      b.closure_tn = acc[v].tn;
-      b.closure_precision = acc[v].tp + acc[v].fp ? double(acc[v].tp) / (acc[v].tp + acc[v].fp) : 0;
-      b.closure_recall = acc[v].tp + acc[v].fn ? double(acc[v].tp) / (acc[v].tp + acc[v].fn) : 0;
-      const double pr = b.closure_precision + b.closure_recall;
-      b.closure_f1 = pr > 0 ? 2 * b.closure_precision * b.closure_recall / pr : 0;
-      b.ms_per_frame = acc[v].ms / nf;
-      bd.variants.push_back(b);
+      const std::string name = detector.id() + (v ? "+ceres" : "");
+      bd.variants.push_back(VariantOf(name, acc[v], bd.found));
+    }
+    for (size_t a = 0; a < avatar_acc.size(); ++a) {
+      std::vector<BenchVariant> per;
+      for (int v = 0; v < 2; ++v)
+        per.push_back(VariantOf(detector.id() + (v ? "+ceres" : ""), avatar_acc[a][v],
+                                static_cast<double>(avatar_found[a])));
+      bd.per_avatar.push_back(std::move(per));
     }
     res.distributions.push_back(bd);
   }
@@ -238,6 +266,20 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
            Fmt("%.1f%%", 100.0 * bd.oracle_closed / std::max<long>(1, bd.frames)) + " | " +
            Fmt("%.1f%%", 100.0 * bd.found / std::max<long>(1, bd.frames)) + " |\n";
     }
+  }
+  if (o.set.avatars.size() > 1) {
+    t += "\n## per avatar: RMSE vs oracle (px)\n\n";
+    t += "| distribution | avatar | detector | jaw | eyebrows | eyes | nose | mouth | all | "
+         "closure F1 |\n";
+    t += "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const BenchDistribution& bd : res.distributions)
+      for (size_t a = 0; a < bd.per_avatar.size(); ++a)
+        for (const auto& b : bd.per_avatar[a]) {
+          t += "| " + std::string(ExpressionDistributionName(bd.distribution)) + " | " +
+               o.set.avatars[a] + " | " + b.name;
+          for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
+          t += " | " + Fmt("%.3f", b.closure_f1) + " |\n";
+        }
   }
   res.table = t;
   return res;

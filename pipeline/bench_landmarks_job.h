@@ -69,6 +69,9 @@ struct BenchDistribution {
   long oracle_closed = 0;                                         // frames the oracle calls closed
   double face_ms = 0, convert_ms = 0, fit_ms = 0, refine_ms = 0;  // means over found frames
   std::vector<BenchVariant> variants;
+  // The same variants on each avatar's frames alone, in
+  // RenderSetOptions::avatars order (the bars hold per avatar).
+  std::vector<std::vector<BenchVariant>> per_avatar;
 };
 
 struct BenchLandmarksResult {

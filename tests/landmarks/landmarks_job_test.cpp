@@ -141,6 +141,11 @@ TEST(LandmarksJobTest, TrainThenDetectOnImagesThenBench) {
     EXPECT_LE(d.oracle_closed, 2);
     ASSERT_EQ(d.variants.size(), 2u);
     EXPECT_EQ(d.variants[1].name, "haar+kazemi+parts+ceres");
+    // One avatar: its own numbers are the pooled ones.
+    ASSERT_EQ(d.per_avatar.size(), 1u);
+    ASSERT_EQ(d.per_avatar[0].size(), 2u);
+    EXPECT_EQ(d.per_avatar[0][0].rmse, d.variants[0].rmse);
+    EXPECT_EQ(d.per_avatar[0][1].closure_f1, d.variants[1].closure_f1);
     if (d.found > 0) {
       EXPECT_GT(d.variants[0].rmse.at("mouth"), 0.0);
     }
