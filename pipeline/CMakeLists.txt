@@ -15,6 +15,7 @@ add_library(ae_pipeline
   compare_job.cpp
   manifest.cpp
   batch_plan.cpp
+  anchor_job.cpp
 )
 target_link_libraries(ae_pipeline
   PUBLIC ae_render ae_decoder ae_assets ae_landmarks ae_metrics

@@ -10,6 +10,7 @@
 #include "assets/builtin.h"
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
+#include "pipeline/anchor_job.h"
 #include "pipeline/avatar_info.h"
 #include "pipeline/batch_plan.h"
 #include "pipeline/bench_landmarks_job.h"
@@ -108,6 +109,22 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--format", render.format, "png (8-bit sRGB) or exr (linear + AOVs)")
       ->capture_default_str();
   render_cmd->add_option("--out", render.out_dir, "Output folder")->required();
+
+  // anchor: landmark anchors for a new head, from a built-in registered to it.
+  ae::AnchorJobOptions anchor;
+  CLI::App* anchor_cmd = app.add_subcommand(
+      "anchor", "Place landmark anchors on a new head (registers a built-in head to it)");
+  AddAvatarOption(anchor_cmd, &anchor.avatar, &anchor.avatar_descriptor);
+  anchor_cmd->add_option("--out", anchor.out, "Anchors sidecar JSON to write")->required();
+  anchor_cmd->add_option("--scheme", anchor.scheme,
+                         "Scheme of the source's anchor set (default: its first)");
+  anchor_cmd->add_option("--source", anchor.source,
+                         "Built-in head to register (default: the first built-in)");
+  anchor_cmd->add_option("--overlay", anchor.overlay, "Also write an overlay PNG of the anchors");
+  anchor_cmd->add_option("--threads", anchor.threads, "Overlay render threads (0 = all cores)")
+      ->capture_default_str();
+  anchor_cmd->add_option("--nodes", anchor.fit.nodes, "Embedded-deformation nodes (0 = rigid)")
+      ->capture_default_str();
 
   // info
   std::string info_avatar, info_coeffs;
@@ -584,6 +601,11 @@ int main(int argc, char** argv) {
         std::printf("%s\t%ld\t%.6g\n", f.sequence.c_str(), f.frame, f.error);
       std::fprintf(stderr, "wrote %s (%dx%d, %zu frames)\n", r.out.c_str(), r.width, r.height,
                    r.frames.size());
+    } else if (*anchor_cmd) {
+      const ae::AnchorJobResult r = ae::RunAnchorJob(anchor);
+      std::cout << ae::AnchorSummaryText(r);
+      std::fprintf(stderr, "wrote %s (%zu anchors, scheme %s) in %.1f s\n", anchor.out.c_str(),
+                   r.fit.anchors.size(), r.scheme.c_str(), r.seconds);
     } else if (*info_cmd) {
       const ae::Avatar avatar = ae::LoadAvatar(ae::ResolveAvatar(info_avatar));
       if (info_coeffs.empty())

@@ -18,6 +18,7 @@ PACKAGES=(
   libzip-dev python3-numpy
   libmeshoptimizer-dev libdraco-dev gltfpack draco
   libtinyobjloader-dev
+  libnanoflann-dev
 )
 
 missing=()

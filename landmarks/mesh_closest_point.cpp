@@ -1,0 +1,184 @@
+#include "landmarks/mesh_closest_point.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include <nanoflann.hpp>
+
+#include "decoder/error.h"
+
+namespace ae {
+
+namespace {
+
+// nanoflann's dataset adaptor over a vector of points.
+struct PointCloud {
+  std::vector<glm::vec3> pts;
+  size_t kdtree_get_point_count() const { return pts.size(); }
+  float kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointCloud>,
+                                                 PointCloud, 3, uint32_t>;
+
+}  // namespace
+
+glm::vec3 ClosestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                 const glm::vec3& c, glm::vec3* bary) {
+  const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) {
+    *bary = {1, 0, 0};
+    return a;
+  }
+  const glm::vec3 bp = p - b;
+  const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) {
+    *bary = {0, 1, 0};
+    return b;
+  }
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const float v = d1 / (d1 - d3);
+    *bary = {1 - v, v, 0};
+    return a + v * ab;
+  }
+  const glm::vec3 cp = p - c;
+  const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) {
+    *bary = {0, 0, 1};
+    return c;
+  }
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const float w = d2 / (d2 - d6);
+    *bary = {1 - w, 0, w};
+    return a + w * ac;
+  }
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    *bary = {0, 1 - w, w};
+    return b + w * (c - b);
+  }
+  const float sum = va + vb + vc;
+  if (!(sum > 0)) {  // degenerate triangle: its first corner
+    *bary = {1, 0, 0};
+    return a;
+  }
+  const float v = vb / sum, w = vc / sum;
+  *bary = {1 - v - w, v, w};
+  return a + ab * v + ac * w;
+}
+
+struct MeshClosestPoint::Impl {
+  std::vector<glm::vec3> positions;
+  std::vector<uint32_t> indices;
+  PointCloud centroids, vertices;
+  float max_corner_distance = 0;
+  std::unique_ptr<Tree> centroid_tree, vertex_tree;
+
+  SurfacePoint Test(uint32_t t, const glm::vec3& q) const {
+    SurfacePoint s;
+    s.triangle = t;
+    s.point = ClosestPointOnTriangle(q, positions[indices[3 * t]], positions[indices[3 * t + 1]],
+                                     positions[indices[3 * t + 2]], &s.barycentric);
+    s.distance = glm::length(q - s.point);
+    return s;
+  }
+};
+
+MeshClosestPoint::MeshClosestPoint(const std::vector<glm::vec3>& positions,
+                                   const std::vector<uint32_t>& indices, const std::string& source)
+    : impl_(std::make_unique<Impl>()) {
+  if (indices.size() < 3 || indices.size() % 3 != 0)
+    throw InputError(source + ": " + std::to_string(indices.size()) +
+                     " triangle indices: the mesh needs at least one triangle");
+  for (size_t k = 0; k < indices.size(); ++k)
+    if (indices[k] >= positions.size())
+      throw InputError(source + ": index " + std::to_string(k) + " = " +
+                       std::to_string(indices[k]) + ": not below the vertex count " +
+                       std::to_string(positions.size()));
+  impl_->positions = positions;
+  impl_->indices = indices;
+  const size_t n = indices.size() / 3;
+  impl_->centroids.pts.resize(n);
+  for (size_t t = 0; t < n; ++t) {
+    const glm::vec3 &a = positions[indices[3 * t]], &b = positions[indices[3 * t + 1]],
+                    &c = positions[indices[3 * t + 2]];
+    const glm::vec3 m = (a + b + c) / 3.0f;
+    impl_->centroids.pts[t] = m;
+    impl_->max_corner_distance = std::max(
+        {impl_->max_corner_distance, glm::length(a - m), glm::length(b - m), glm::length(c - m)});
+  }
+  impl_->vertices.pts = positions;
+  impl_->centroid_tree =
+      std::make_unique<Tree>(3, impl_->centroids, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  impl_->centroid_tree->buildIndex();
+  impl_->vertex_tree =
+      std::make_unique<Tree>(3, impl_->vertices, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  impl_->vertex_tree->buildIndex();
+}
+
+MeshClosestPoint::~MeshClosestPoint() = default;
+
+int MeshClosestPoint::triangle_count() const { return static_cast<int>(impl_->indices.size() / 3); }
+
+glm::vec3 MeshClosestPoint::TriangleNormal(uint32_t t) const {
+  const std::vector<glm::vec3>& p = impl_->positions;
+  const std::vector<uint32_t>& i = impl_->indices;
+  const glm::vec3 n = glm::cross(p[i[3 * t + 1]] - p[i[3 * t]], p[i[3 * t + 2]] - p[i[3 * t]]);
+  const float l = glm::length(n);
+  return l > 0 ? n / l : glm::vec3(0.0f);
+}
+
+glm::vec3 MeshClosestPoint::TriangleCentroid(uint32_t t) const { return impl_->centroids.pts[t]; }
+
+SurfacePoint MeshClosestPoint::Closest(const glm::vec3& q) const {
+  uint32_t nearest = 0;
+  float d2 = 0;
+  impl_->centroid_tree->knnSearch(&q[0], 1, &nearest, &d2);
+  const float r = std::sqrt(d2) + impl_->max_corner_distance;
+  std::vector<std::pair<uint32_t, float>> hits;
+  // The radius is squared for L2_Simple; a little slack against rounding.
+  impl_->centroid_tree->radiusSearch(&q[0], r * r * 1.0001f + 1e-30f, hits,
+                                     nanoflann::SearchParams(32, 0, false));
+  SurfacePoint best = impl_->Test(nearest, q);
+  for (const auto& h : hits) {
+    const SurfacePoint s = impl_->Test(h.first, q);
+    if (s.distance < best.distance || (s.distance == best.distance && s.triangle < best.triangle))
+      best = s;
+  }
+  return best;
+}
+
+SurfacePoint MeshClosestPoint::Closest(const glm::vec3& q,
+                                       const std::function<bool(uint32_t)>& accept,
+                                       bool* found) const {
+  SurfacePoint best;
+  *found = false;
+  const uint32_t n = static_cast<uint32_t>(impl_->indices.size() / 3);
+  for (uint32_t t = 0; t < n; ++t) {
+    if (!accept(t)) continue;
+    const SurfacePoint s = impl_->Test(t, q);
+    if (!*found || s.distance < best.distance) best = s;
+    *found = true;
+  }
+  return best;
+}
+
+uint32_t MeshClosestPoint::NearestVertex(const glm::vec3& q, float* distance) const {
+  uint32_t nearest = 0;
+  float d2 = 0;
+  impl_->vertex_tree->knnSearch(&q[0], 1, &nearest, &d2);
+  *distance = std::sqrt(d2);
+  return nearest;
+}
+
+}  // namespace ae
