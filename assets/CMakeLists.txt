@@ -105,7 +105,8 @@ add_subdirectory(demo)
 # The trained image landmark model (landmarks/README.md) ships in
 # assets/landmarks/: training takes ~15 min on 2 cores, longer than a set-up
 # should. It is installed beside the generated avatars.
-set(AE_LANDMARK_MODEL_FILES kazemi100.dat kazemi100.dat.mouth.dat kazemi100.dat.shape.npy)
+set(AE_LANDMARK_MODEL_FILES kazemi100.dat kazemi100.dat.mouth.dat kazemi100.dat.shape.npy
+    kazemi100.dat.json)
 set(AE_LANDMARK_MODEL_OUTPUTS)
 foreach(f ${AE_LANDMARK_MODEL_FILES})
   add_custom_command(

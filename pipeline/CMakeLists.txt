@@ -24,6 +24,8 @@ target_link_libraries(ae_pipeline
 # CI regression commands: `check` (results.json vs a baseline, JUnit XML) and
 # `compare-images` (idiff-style image comparison).
 target_sources(ae_pipeline PRIVATE check_job.cpp junit.cpp compare_images_job.cpp)
+# What a landmark model was trained for (MODEL.dat.json).
+target_sources(ae_pipeline PRIVATE model_provenance.cpp)
 target_link_libraries(ae_pipeline PRIVATE nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 
 # `video` (comparison videos, encoded by the ffmpeg program) and `worst-frames`.

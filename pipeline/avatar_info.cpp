@@ -1,4 +1,5 @@
 #include "pipeline/avatar_info.h"
+#include "pipeline/model_provenance.h"
 
 #include <cmath>
 #include <cstdio>
@@ -31,6 +32,9 @@ const char* LightTypeName(Light::Type t) {
 std::string DescribeAvatar(const Avatar& a) {
   std::ostringstream o;
   o << "avatar       " << a.source << "\n";
+  if (!a.source.empty())
+    o << "content hash " << AvatarContentHash(a.source)
+      << " (what a landmark model records it was trained for)\n";
   o << "vertices     " << a.vertex_count() << "\n";
   o << "triangles    " << a.triangle_count() << "\n";
 

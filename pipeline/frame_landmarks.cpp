@@ -6,6 +6,7 @@
 #include "decoder/error.h"
 #include "landmarks/oracle.h"
 #include "pipeline/landmarks_job.h"
+#include "pipeline/model_provenance.h"
 
 namespace ae {
 
@@ -30,6 +31,7 @@ LandmarkRegions MetricRegionsOf(const LandmarkScheme& scheme) {
 
 LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string& model,
                                   bool refine, const LandmarkScheme& scheme,
+                                  const std::string& avatar_path,
                                   const RefineOptions& refine_options) {
   LandmarkMethod m;
   m.refine = refine;
@@ -37,6 +39,7 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
   if (detector != "image") return m;
   m.image = true;
   const std::string path = model.empty() ? DefaultLandmarkModelPath() : model;
+  m.warning = CheckLandmarkModelFor(path, !model.empty(), avatar_path, scheme.name);
   m.detector.model = path;
   try {
     m.detector.parts = InstalledPartModels(path, scheme);

@@ -36,14 +36,20 @@ struct LandmarkMethod {
   // The detector loaded to check the model; the first FrameLandmarker made
   // from this method takes it over (loading a model costs ~0.25 s).
   std::unique_ptr<LandmarkDetector> first_detector;
+  // CheckLandmarkModelFor's warning (an explicit model not made for this
+  // avatar), or "".
+  std::string warning;
 };
 
 // `detector` is "image" or "oracle"; `model` empty = DefaultLandmarkModelPath().
-// Loads the model once to check its point count against the scheme (kept as
-// `first_detector`). Throws ae::Error (kIo missing model, kInput wrong point
-// count).
+// Checks that the model was trained for the avatar at `avatar_path` and the
+// scheme (pipeline/model_provenance.h; a non-empty `model` is the user's
+// explicit choice: a mismatch warns instead), then loads it once to check its
+// point count against the scheme (kept as `first_detector`). Throws
+// ae::Error (kIo missing model, kInput wrong point count or avatar).
 LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string& model,
                                   bool refine, const LandmarkScheme& scheme,
+                                  const std::string& avatar_path,
                                   const RefineOptions& refine_options = {});
 
 // One thread's landmarker (the image detector is not thread-safe).

@@ -14,6 +14,7 @@
 #include "landmarks/oracle.h"
 #include "landmarks/overlay.h"
 #include "landmarks/scheme.h"
+#include "pipeline/model_provenance.h"
 #include "pipeline/progress.h"
 #include "pipeline/sequence.h"
 #include "pipeline/staged_output.h"
@@ -78,11 +79,15 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
   LandmarksInfo info;
   const std::string model = o.model.empty() ? DefaultLandmarkModelPath() : o.model;
   // Made once the scheme is known (part models index it).
-  auto make_detector = [&](const LandmarkScheme& sch) {
+  // `avatar_path` empty: existing images, no avatar to check the model for.
+  std::string model_warning;
+  auto make_detector = [&](const LandmarkScheme& sch, const std::string& avatar_path) {
     if (o.detector != "image") {
       info.detector = "oracle";
       return;
     }
+    if (!avatar_path.empty())
+      model_warning = CheckLandmarkModelFor(model, !o.model.empty(), avatar_path, sch.name);
     DetectorOptions d;
     d.model = model;
     d.face = o.face;
@@ -140,7 +145,7 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     const std::vector<std::string> files = ImageFiles(o.images);
     scheme = LoadLandmarkScheme(SchemePath(
         o.anchors.scheme.empty() ? "avatar-eval-100" : o.anchors.scheme, o.anchors.scheme_dir));
-    make_detector(scheme);
+    make_detector(scheme, "");
     Progress progress("landmarks", static_cast<long>(files.size()));
     for (size_t t = 0; t < files.size(); ++t) {
       image = ReadImage(files[t]);
@@ -164,9 +169,11 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     lo.avatar_descriptor = o.avatar_descriptor;
     Avatar avatar = LoadAvatar(path, lo);
     scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
-    make_detector(scheme);
+    make_detector(scheme, path);
     const CoefficientFrames frames(avatar, o.coeffs, o.frames, o.sets, o.sequence);
     result.warning = frames.warning();
+    if (!model_warning.empty())
+      result.warning += (result.warning.empty() ? "" : "; ") + model_warning;
     RenderOptions ro = o.render;
     // The detector reads colour only; the oracle's visibility is Renderer::Visible.
     ro.aovs = false;

@@ -185,7 +185,9 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   s.render.aovs = false;  // the detector reads colour only; the oracle uses Visible()
   s.render.threads = 1;   // parallelism is over frames (one renderer per worker)
 
-  s.method = MakeLandmarkMethod(o.detector, o.landmark_model, o.refine, s.scheme, o.refine_options);
+  s.method = MakeLandmarkMethod(o.detector, o.landmark_model, o.refine, s.scheme, s.avatar_path,
+                                o.refine_options);
+  if (!s.method.warning.empty()) s.warnings.push_back(s.method.warning);
 
   // The cache key: every input the GT landmarks depend on.
   char range[64];

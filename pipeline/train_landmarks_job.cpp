@@ -19,6 +19,7 @@
 #include "landmarks/oracle.h"
 #include "landmarks/scheme.h"
 #include "landmarks/shape_model.h"
+#include "pipeline/model_provenance.h"
 #include "pipeline/progress.h"
 
 namespace ae {
@@ -173,6 +174,24 @@ std::string TrainLandmarksOptions::Validate() const {
   return "";
 }
 
+std::string TrainLandmarksRecipe(const TrainLandmarksOptions& o) {
+  std::string r = "avatar-eval train-landmarks";
+  for (const std::string& a : o.set.avatars) r += " --avatars " + a;
+  if (!o.set.anchors.anchors.empty()) r += " --anchors " + o.set.anchors.anchors;
+  if (!o.set.anchors.scheme.empty()) r += " --scheme " + o.set.anchors.scheme;
+  r += " --frames-per-avatar " + std::to_string(o.set.frames_per_avatar);
+  r += " --mix " + FormatDistributionMix(o.set.mix);
+  r += " --expression-seed " + std::to_string(o.set.expression_seed);
+  r += " --jitter-seed " + std::to_string(o.set.jitter_seed);
+  r += " --trees " + std::to_string(o.train.trees);
+  r += " --cascades " + std::to_string(o.train.cascades);
+  r += " --oversampling " + std::to_string(o.train.oversampling);
+  if (!o.mirror) r += " --no-mirror";
+  for (const std::string& p : o.part_regions) r += " --parts " + p;
+  r += " --shape-modes " + std::to_string(o.shape_modes);
+  return r;
+}
+
 TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
   using Clock = std::chrono::steady_clock;
@@ -296,6 +315,16 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
   result.model_path = o.out;
   result.model_hash = HashFile(o.out);
   result.model_bytes = static_cast<long>(std::filesystem::file_size(o.out));
+
+  // What the model is for (pipeline/model_provenance.h).
+  LandmarkModelProvenance prov;
+  prov.scheme = scheme.name;
+  prov.points = points;
+  for (const std::string& a : o.set.avatars)
+    prov.avatars.push_back({a, AvatarContentHash(ResolveAvatar(a))});
+  prov.recipe = TrainLandmarksRecipe(o);
+  WriteLandmarkModelProvenance(o.out, prov);
+  result.provenance_path = ProvenancePath(o.out);
   return result;
 }
 

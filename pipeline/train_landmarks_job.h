@@ -116,11 +116,16 @@ struct TrainLandmarksResult {
   double train_seconds = 0;
   std::string model_path, shape_model_path, model_hash;
   std::vector<std::string> part_model_paths;
+  std::string provenance_path;  // MODEL.json (pipeline/model_provenance.h)
   long model_bytes = 0;
   // (distribution, renders), in the mix's order.
   std::vector<std::pair<ExpressionDistribution, int>> renders_per_distribution;
 };
 
 TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& options);
+
+// The options as the train-landmarks command line that makes the same model
+// (recorded in the model's provenance).
+std::string TrainLandmarksRecipe(const TrainLandmarksOptions& options);
 
 }  // namespace ae

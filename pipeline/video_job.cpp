@@ -522,7 +522,8 @@ Setup Load(const VideoJobOptions& o) {
   s.render.spp = o.spp;
   s.render.threads = 1;  // parallelism is over frames
   s.render.aovs = false;
-  s.method = MakeLandmarkMethod(o.detector, o.landmark_model, o.refine, s.scheme);
+  s.method = MakeLandmarkMethod(o.detector, o.landmark_model, o.refine, s.scheme, avatar_path);
+  if (!s.method.warning.empty()) s.warnings.push_back(s.method.warning);
   return s;
 }
 

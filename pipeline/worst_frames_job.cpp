@@ -196,7 +196,7 @@ WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& o) {
       kit->decoder = std::make_unique<Decoder>(kit->avatar);
       kit->renderer = std::make_unique<Renderer>(kit->avatar, ro);
       kit->method = std::make_unique<LandmarkMethod>(
-          MakeLandmarkMethod(r.settings.detector, "", refine, kit->scheme));
+          MakeLandmarkMethod(r.settings.detector, "", refine, kit->scheme, path));
       kit->landmarker = std::make_unique<FrameLandmarker>(*kit->method);
     }
     const std::string gt = LocateSource(src.gt, o.results);

@@ -101,3 +101,8 @@ ae_add_test(NAME vertex_model_test SOURCES vertex_model_test.cpp
   SLOW_CASES "VertexModel.DecodedVerticesOnAnObjTemplateScoreAsTheGltf")
 target_compile_definitions(vertex_model_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(vertex_model_test avatar-eval avatars demo_sequences)
+
+# What a landmark model was trained for, and the refusal of a model made for
+# other avatars.
+ae_add_test(NAME model_provenance_test SOURCES model_provenance_test.cpp LIBS ae_pipeline)
+add_dependencies(model_provenance_test avatars landmark_model)
