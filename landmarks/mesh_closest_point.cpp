@@ -80,9 +80,13 @@ glm::vec3 ClosestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const g
 struct MeshClosestPoint::Impl {
   std::vector<glm::vec3> positions;
   std::vector<uint32_t> indices;
-  PointCloud centroids, vertices;
-  float max_corner_distance = 0;
-  std::unique_ptr<Tree> centroid_tree, vertex_tree;
+  // Points on the surface, each within `spacing` of every point of its
+  // triangle's part it stands for (sub-triangle centroids), and their triangles.
+  PointCloud samples, vertices;
+  std::vector<uint32_t> sample_triangle;
+  std::vector<glm::vec3> centroids;
+  float spacing = 0;
+  std::unique_ptr<Tree> sample_tree, vertex_tree;
 
   SurfacePoint Test(uint32_t t, const glm::vec3& q) const {
     SurfacePoint s;
@@ -108,19 +112,39 @@ MeshClosestPoint::MeshClosestPoint(const std::vector<glm::vec3>& positions,
   impl_->positions = positions;
   impl_->indices = indices;
   const size_t n = indices.size() / 3;
-  impl_->centroids.pts.resize(n);
+  std::vector<float> corner(n);
+  impl_->centroids.resize(n);
   for (size_t t = 0; t < n; ++t) {
     const glm::vec3 &a = positions[indices[3 * t]], &b = positions[indices[3 * t + 1]],
                     &c = positions[indices[3 * t + 2]];
     const glm::vec3 m = (a + b + c) / 3.0f;
-    impl_->centroids.pts[t] = m;
-    impl_->max_corner_distance = std::max(
-        {impl_->max_corner_distance, glm::length(a - m), glm::length(b - m), glm::length(c - m)});
+    impl_->centroids[t] = m;
+    corner[t] = std::max({glm::length(a - m), glm::length(b - m), glm::length(c - m)});
+  }
+  // Spacing: the median centroid-to-corner distance. A triangle up to it is
+  // stood for by its centroid; a larger one is cut into m x m similar
+  // sub-triangles (corner distance / m <= spacing), one sample each.
+  std::vector<float> sorted = corner;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  impl_->spacing = std::max(sorted[n / 2], 1e-30f);
+  for (uint32_t t = 0; t < n; ++t) {
+    const glm::vec3 &a = positions[indices[3 * t]], &b = positions[indices[3 * t + 1]],
+                    &c = positions[indices[3 * t + 2]];
+    const int m = std::max(1, static_cast<int>(std::ceil(corner[t] / impl_->spacing)));
+    auto add = [&](float u, float v) {
+      impl_->samples.pts.push_back(a + u * (b - a) + v * (c - a));
+      impl_->sample_triangle.push_back(t);
+    };
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; i + j < m; ++j) {
+        add((i + 1.0f / 3) / m, (j + 1.0f / 3) / m);
+        if (i + j < m - 1) add((i + 2.0f / 3) / m, (j + 2.0f / 3) / m);
+      }
   }
   impl_->vertices.pts = positions;
-  impl_->centroid_tree =
-      std::make_unique<Tree>(3, impl_->centroids, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  impl_->centroid_tree->buildIndex();
+  impl_->sample_tree =
+      std::make_unique<Tree>(3, impl_->samples, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  impl_->sample_tree->buildIndex();
   impl_->vertex_tree =
       std::make_unique<Tree>(3, impl_->vertices, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   impl_->vertex_tree->buildIndex();
@@ -138,22 +162,30 @@ glm::vec3 MeshClosestPoint::TriangleNormal(uint32_t t) const {
   return l > 0 ? n / l : glm::vec3(0.0f);
 }
 
-glm::vec3 MeshClosestPoint::TriangleCentroid(uint32_t t) const { return impl_->centroids.pts[t]; }
+glm::vec3 MeshClosestPoint::TriangleCentroid(uint32_t t) const { return impl_->centroids[t]; }
 
 SurfacePoint MeshClosestPoint::Closest(const glm::vec3& q) const {
   uint32_t nearest = 0;
   float d2 = 0;
-  impl_->centroid_tree->knnSearch(&q[0], 1, &nearest, &d2);
-  const float r = std::sqrt(d2) + impl_->max_corner_distance;
+  impl_->sample_tree->knnSearch(&q[0], 1, &nearest, &d2);
+  // The closest point p* (distance d*) has a sample of its triangle within
+  // `spacing`, so that sample is within d* + spacing <= (nearest sample's
+  // distance) + spacing: the radius below (squared for L2_Simple, with slack
+  // against rounding) reaches every triangle that can hold p*.
+  const float r = std::sqrt(d2) + impl_->spacing;
   std::vector<std::pair<uint32_t, float>> hits;
-  // The radius is squared for L2_Simple; a little slack against rounding.
-  impl_->centroid_tree->radiusSearch(&q[0], r * r * 1.0001f + 1e-30f, hits,
-                                     nanoflann::SearchParams(32, 0, false));
-  SurfacePoint best = impl_->Test(nearest, q);
-  for (const auto& h : hits) {
-    const SurfacePoint s = impl_->Test(h.first, q);
-    if (s.distance < best.distance || (s.distance == best.distance && s.triangle < best.triangle))
-      best = s;
+  impl_->sample_tree->radiusSearch(&q[0], r * r * 1.0001f + 1e-30f, hits,
+                                   nanoflann::SearchParams(32, 0, false));
+  std::vector<uint32_t> tris;
+  tris.reserve(hits.size() + 1);
+  tris.push_back(impl_->sample_triangle[nearest]);
+  for (const auto& h : hits) tris.push_back(impl_->sample_triangle[h.first]);
+  std::sort(tris.begin(), tris.end());
+  tris.erase(std::unique(tris.begin(), tris.end()), tris.end());
+  SurfacePoint best = impl_->Test(tris[0], q);
+  for (size_t k = 1; k < tris.size(); ++k) {
+    const SurfacePoint s = impl_->Test(tris[k], q);
+    if (s.distance < best.distance) best = s;  // ascending order: ties keep the lower index
   }
   return best;
 }

@@ -24,7 +24,7 @@ class MeshClosestPoint {
  public:
   // Keeps copies of `positions` and `indices` (3 per triangle, each < the
   // vertex count; at least one triangle, else ae::Error(kInput) naming
-  // `source`). A k-d tree (nanoflann) over triangle centroids and one over
+  // `source`). k-d trees (nanoflann) over surface samples and over
   // vertices are built once.
   MeshClosestPoint(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
                    const std::string& source);
@@ -32,10 +32,12 @@ class MeshClosestPoint {
   MeshClosestPoint(const MeshClosestPoint&) = delete;
   MeshClosestPoint& operator=(const MeshClosestPoint&) = delete;
 
-  // The exact closest surface point: every triangle whose centroid lies
-  // within (distance to the nearest centroid + the largest centroid-to-corner
-  // distance) is tested, which bounds the true closest point's triangle.
-  // Ties go to the lower triangle index, so the result is deterministic.
+  // The exact closest surface point: a k-d tree over surface samples (a
+  // triangle's centroid, or the centroids of its m x m sub-triangles when it
+  // is larger than the median) finds the nearest sample; every triangle with
+  // a sample within that distance plus the sample spacing is tested, which
+  // bounds the true closest point's triangle. Ties go to the lower triangle
+  // index, so the result is deterministic.
   SurfacePoint Closest(const glm::vec3& q) const;
   // The closest point over the triangles `accept` returns true for (brute
   // force, O(triangles)); `found` is false (and the result unset) when it

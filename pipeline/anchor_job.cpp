@@ -1,5 +1,6 @@
 #include "pipeline/anchor_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -135,6 +136,15 @@ AnchorJobResult RunAnchorJob(const AnchorJobOptions& o) {
   }
 
   if (!o.overlay.empty()) {
+    // The overlay is for looking at: a camera whose far plane would clip
+    // the head (a file scaled under its camera node, where glTF leaves zfar
+    // unscaled) gets it pushed out to twice the farthest vertex.
+    if (target.camera && target.camera->zfar > 0) {
+      const glm::vec3 eye(target.camera->camera_to_world[3]);
+      float far = 0;
+      for (const glm::vec3& p : tf.positions) far = std::max(far, glm::length(p - eye));
+      if (target.camera->zfar < far) target.camera->zfar = 2 * far;
+    }
     RenderOptions ro;
     ro.threads = o.threads;
     ro.aovs = false;

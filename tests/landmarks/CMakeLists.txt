@@ -10,6 +10,9 @@ ae_add_test(NAME landmarks_oracle_test SOURCES oracle_test.cpp
   LIBS ae_landmarks ae_render_test_scenes)
 ae_add_test(NAME landmarks_shape_model_test SOURCES shape_model_test.cpp LIBS ae_landmarks)
 ae_add_test(NAME landmarks_detector_test SOURCES detector_test.cpp LIBS ae_landmarks)
+# Closest points on a mesh (the anchor fit's queries): the tree equals brute force.
+ae_add_test(NAME landmarks_mesh_closest_point_test SOURCES mesh_closest_point_test.cpp
+  LIBS ae_landmarks)
 if(TARGET ae_pipeline)
   ae_add_test(NAME landmarks_job_test SOURCES landmarks_job_test.cpp
     LIBS ae_pipeline nlohmann_json::nlohmann_json)

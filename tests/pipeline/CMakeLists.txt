@@ -102,6 +102,14 @@ ae_add_test(NAME vertex_model_test SOURCES vertex_model_test.cpp
 target_compile_definitions(vertex_model_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(vertex_model_test avatar-eval avatars demo_sequences)
 
+# `anchor` (issue 12 bar): amara simplified by gltfpack, scaled x100 and
+# rotated 20 degrees, anchored from amara; errors leave no output. The bar
+# case fits a full head (slow label).
+ae_add_test(NAME anchor_test SOURCES anchor_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json
+  SLOW_CASES "AnchorBar.*")
+add_dependencies(anchor_test avatars)
+
 # What a landmark model was trained for, and the refusal of a model made for
 # other avatars.
 ae_add_test(NAME model_provenance_test SOURCES model_provenance_test.cpp LIBS ae_pipeline)
