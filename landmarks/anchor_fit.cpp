@@ -429,7 +429,10 @@ AnchorFitResult FitAnchors(const FitMesh& source, const std::vector<LandmarkAnch
         }
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-      so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+      so.sparse_linear_algebra_library_type =
+          ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+              ? ceres::SUITE_SPARSE
+              : ceres::EIGEN_SPARSE;
       so.num_threads = 1;
       so.max_num_iterations = options.solver_iterations;
       so.logging_type = ceres::SILENT;

@@ -32,23 +32,32 @@ using nlohmann::json;
 
 const fs::path kAmara = fs::path(AE_ASSET_DIR) / "avatars" / "amara";
 
-// The root transform of the test head: x100, 20 degrees about a tilted axis.
-const glm::vec3 kAxis = glm::normalize(glm::vec3(0.3f, 1.0f, 0.2f));
-constexpr float kScale = 100.0f;
-constexpr float kAngle = 20.0f * 3.14159265358979f / 180.0f;
+// A root node put over the test head: rotation (axis, degrees), uniform
+// scale, translation.
+struct Root {
+  glm::vec3 axis{0, 1, 0};
+  float degrees = 0;
+  float scale = 1;
+  glm::vec3 translation{0.0f};
 
-glm::mat3 RootRotation() {
-  const float c = std::cos(kAngle), s = std::sin(kAngle);
-  const glm::vec3& a = kAxis;
-  // Rodrigues: R = c I + s [a]x + (1 - c) a a^T (column-major glm).
-  glm::mat3 r(c);
-  r += s * glm::mat3(0, a.z, -a.y, -a.z, 0, a.x, a.y, -a.x, 0);
-  r += (1 - c) * glm::outerProduct(a, a);
-  return r;
-}
+  glm::mat3 Rotation() const {
+    const float t = glm::radians(degrees), c = std::cos(t), s = std::sin(t);
+    const glm::vec3 a = glm::normalize(axis);
+    // Rodrigues: R = c I + s [a]x + (1 - c) a a^T (column-major glm).
+    glm::mat3 r(c);
+    r += s * glm::mat3(0, a.z, -a.y, -a.z, 0, a.x, a.y, -a.x, 0);
+    r += (1 - c) * glm::outerProduct(a, a);
+    return r;
+  }
+  // A point of the test head back in amara's frame.
+  glm::vec3 Back(const glm::vec3& p) const {
+    return glm::transpose(Rotation()) * (p - translation) / scale;
+  }
+};
 
-// gltfpack's simplification of amara under a new root node (scale, rotation).
-std::string MakeTestHead(const std::string& dir) {
+// gltfpack's simplification of amara (meshoptimizer, -si 0.145: <= 25,000
+// triangles) under a new root node.
+std::string MakeTestHead(const std::string& dir, const Root& root) {
   const std::string packed = dir + "/packed.gltf";
   if (std::system(("gltfpack -i " + (kAmara / "amara.gltf").string() + " -o " + packed +
                    " -si 0.145 >/dev/null 2>&1")
@@ -58,13 +67,14 @@ std::string MakeTestHead(const std::string& dir) {
   std::ifstream in(packed);
   json g = json::parse(in);
   json& scene = g["scenes"][g.value("scene", 0)];
-  const float h = 0.5f * kAngle;
-  json root = {{"name", "test_root"},
-               {"scale", {kScale, kScale, kScale}},
-               {"rotation",
-                {kAxis.x * std::sin(h), kAxis.y * std::sin(h), kAxis.z * std::sin(h), std::cos(h)}},
-               {"children", scene["nodes"]}};
-  g["nodes"].push_back(root);
+  const float h = 0.5f * glm::radians(root.degrees);
+  const glm::vec3 a = glm::normalize(root.axis) * std::sin(h);
+  g["nodes"].push_back(
+      {{"name", "test_root"},
+       {"scale", {root.scale, root.scale, root.scale}},
+       {"rotation", {a.x, a.y, a.z, std::cos(h)}},
+       {"translation", {root.translation.x, root.translation.y, root.translation.z}},
+       {"children", scene["nodes"]}});
   scene["nodes"] = json::array({g["nodes"].size() - 1});
   const std::string out = dir + "/mine.gltf";
   std::ofstream(out) << g.dump();
@@ -78,11 +88,10 @@ std::vector<glm::vec3> Decoded(const Avatar& a, float jaw_open) {
   return AnchorPositions(a, f);
 }
 
-TEST(AnchorBar, SimplifiedScaledRotatedAmaraGetsItsOwnAnchorsBack) {
-  if (std::system("command -v gltfpack >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "gltfpack (Debian package gltfpack) is missing";
-  const std::string dir = test::FreshTmpDir("anchor_bar");
-  const std::string mine_path = MakeTestHead(dir);
+// Anchors amara's test head under `root` from amara and checks the bar.
+void CheckBar(const std::string& name, const Root& root, bool check_determinism) {
+  const std::string dir = test::FreshTmpDir(name);
+  const std::string mine_path = MakeTestHead(dir, root);
   ASSERT_FALSE(mine_path.empty());
   LoadOptions lo;
   lo.load_texture_basis = false;
@@ -101,17 +110,19 @@ TEST(AnchorBar, SimplifiedScaledRotatedAmaraGetsItsOwnAnchorsBack) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s", AnchorSummaryText(r).c_str());
-  EXPECT_NEAR(r.fit.scale, kScale, 0.5f);
+  EXPECT_NEAR(r.fit.scale, root.scale, 0.005f * root.scale);
   ASSERT_TRUE(fs::exists(o.overlay));
   // Deterministic: another run (other render thread count) writes the same bytes.
-  AnchorJobOptions again = o;
-  again.out = dir + "/again.anchors.json";
-  again.overlay = dir + "/again.png";
-  again.threads = 1;
-  RunAnchorJob(again);
-  EXPECT_EQ(test::ReadWholeFile(again.out), test::ReadWholeFile(o.out));
-  EXPECT_EQ(test::ReadWholeFile(again.overlay), test::ReadWholeFile(o.overlay));
-  fs::remove(again.out);
+  if (check_determinism) {
+    AnchorJobOptions again = o;
+    again.out = dir + "/again.anchors.json";
+    again.overlay = dir + "/again.png";
+    again.threads = 1;
+    RunAnchorJob(again);
+    EXPECT_EQ(test::ReadWholeFile(again.out), test::ReadWholeFile(o.out));
+    EXPECT_EQ(test::ReadWholeFile(again.overlay), test::ReadWholeFile(o.overlay));
+    fs::remove(again.out);
+  }
 
   // The sidecar beside the glTF is what every job now reads.
   const AvatarLandmarks placed = ApplyAvatarLandmarks(mine_path, {}, &mine);
@@ -120,12 +131,11 @@ TEST(AnchorBar, SimplifiedScaledRotatedAmaraGetsItsOwnAnchorsBack) {
   Avatar amara = LoadAvatar((kAmara / "amara.gltf").string(), lo);
   const AvatarLandmarks truth = ApplyAvatarLandmarks((kAmara / "amara.gltf").string(), {}, &amara);
 
-  const glm::mat3 back = glm::transpose(RootRotation()) / kScale;  // mine -> amara's frame
   const std::vector<glm::vec3> p = Decoded(mine, 0), t = Decoded(amara, 0);
   double sum = 0, worst = 0;
   int worst_k = 0;
   for (size_t k = 0; k < p.size(); ++k) {
-    const double e = 1000.0 * glm::length(back * p[k] - t[k]);
+    const double e = 1000.0 * glm::length(root.Back(p[k]) - t[k]);
     sum += e;
     if (e > worst) {
       worst = e;
@@ -140,8 +150,8 @@ TEST(AnchorBar, SimplifiedScaledRotatedAmaraGetsItsOwnAnchorsBack) {
 
   const std::vector<glm::vec3> po = Decoded(mine, 1), to = Decoded(amara, 1);
   for (const auto& [u, l] : truth.scheme.inner_lip_pairs) {
-    const double rest = 1000.0 * glm::length(back * (p[u] - p[l]));
-    const double open = 1000.0 * glm::length(back * (po[u] - po[l]));
+    const double rest = 1000.0 * glm::length(root.Back(p[u]) - root.Back(p[l]));
+    const double open = 1000.0 * glm::length(root.Back(po[u]) - root.Back(po[l]));
     const double true_open = 1000.0 * glm::length(to[u] - to[l]);
     std::printf("inner lip %d/%d: rest %.3f mm, jawOpen=1 %.3f mm (amara's %.3f mm)\n", u, l, rest,
                 open, true_open);
@@ -150,6 +160,21 @@ TEST(AnchorBar, SimplifiedScaledRotatedAmaraGetsItsOwnAnchorsBack) {
     EXPECT_GE(open, 0.8 * true_open) << truth.scheme.landmark_names[u];
     EXPECT_GE(open, 5.0) << truth.scheme.landmark_names[u];
   }
+}
+
+// The bar: x100 and 20 degrees about a tilted axis.
+TEST(AnchorBar, SimplifiedScaledRotatedAmaraGetsItsOwnAnchorsBack) {
+  if (std::system("command -v gltfpack >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "gltfpack (Debian package gltfpack) is missing";
+  CheckBar("anchor_bar", {{0.3f, 1.0f, 0.2f}, 20.0f, 100.0f, {0, 0, 0}}, true);
+}
+
+// Any orientation and unit: upside down and turned away (150 degrees), in
+// decimetres, moved off the origin: the 48-start search finds it.
+TEST(AnchorBar, AnyOrientationUnitAndOffset) {
+  if (std::system("command -v gltfpack >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "gltfpack (Debian package gltfpack) is missing";
+  CheckBar("anchor_any", {{1.0f, 0.2f, 0.5f}, 150.0f, 10.0f, {5, -3, 2}}, false);
 }
 
 // One line, no newline inside.
