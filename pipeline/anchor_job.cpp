@@ -88,13 +88,18 @@ AnchorJobResult RunAnchorJob(const AnchorJobOptions& o) {
   r.scheme = sl.scheme.name;
   r.source_metres_per_unit = 1.0 / r.fit.scale;
 
-  // The sidecar; the scheme by name when it is the shipped one, else by a
-  // path relative to the sidecar's folder.
+  // The sidecar names the scheme by name when it is a shipped one (same
+  // landmarks, regions and pairs: the built-ins' extras point at a copy), so
+  // the file does not depend on where the build tree is; else by a path
+  // relative to the sidecar's folder.
   std::string scheme_ref = sl.scheme.name;
-  std::error_code ec;
   bool shipped = false;
   try {
-    shipped = fs::equivalent(ShippedSchemePath(sl.scheme.name), sl.scheme_path, ec);
+    const LandmarkScheme ship = LoadLandmarkScheme(ShippedSchemePath(sl.scheme.name));
+    shipped = ship.landmark_names == sl.scheme.landmark_names &&
+              ship.landmark_regions == sl.scheme.landmark_regions &&
+              ship.inner_lip_pairs == sl.scheme.inner_lip_pairs &&
+              ship.mirror_pairs == sl.scheme.mirror_pairs;
   } catch (const Error&) {
     shipped = false;
   }
@@ -102,11 +107,11 @@ AnchorJobResult RunAnchorJob(const AnchorJobOptions& o) {
     const fs::path base = fs::absolute(fs::path(o.out)).parent_path();
     scheme_ref = fs::relative(fs::absolute(sl.scheme_path), base).generic_string();
   }
-  nlohmann::json j;
+  nlohmann::ordered_json j;
   j["schema"] = "avatar-eval/anchors";
   j["version"] = 1;
   j["scheme"] = scheme_ref;
-  j["landmarks"] = nlohmann::json::array();
+  j["landmarks"] = nlohmann::ordered_json::array();
   for (const LandmarkAnchor& a : r.fit.anchors)
     j["landmarks"].push_back(
         {{"name", a.name},
@@ -179,11 +184,11 @@ std::string AnchorSummaryText(const AnchorJobResult& r) {
   add("fit residual", r.fit.residual_mean, r.fit.residual_max);
   add("anchor transfer", r.fit.transfer_mean, r.fit.transfer_max);
   for (size_t k = 0; k < r.lip_names.size(); ++k) {
-    std::snprintf(line, sizeof(line), "inner lip %-28s rest %.3f mm, jawOpen=1 %s\n",
-                  r.lip_names[k].c_str(), r.lip_rest[k] * mm,
-                  std::isnan(r.lip_open[k])
-                      ? "n/a"
-                      : (std::to_string(r.lip_open[k] * mm).substr(0, 6) + " mm").c_str());
+    char open[32] = "n/a (no jawOpen)";
+    if (!std::isnan(r.lip_open[k]))
+      std::snprintf(open, sizeof(open), "%.3f mm", r.lip_open[k] * mm);
+    std::snprintf(line, sizeof(line), "inner lip %-40s rest %.3f mm, jawOpen=1 %s\n",
+                  r.lip_names[k].c_str(), r.lip_rest[k] * mm, open);
     s += line;
   }
   s += "(mm at the source head's scale: avatar units / scale x 1000)\n";

@@ -108,7 +108,8 @@ add_dependencies(vertex_model_test avatar-eval avatars demo_sequences)
 ae_add_test(NAME anchor_test SOURCES anchor_test.cpp
   LIBS ae_pipeline nlohmann_json::nlohmann_json
   SLOW_CASES "AnchorBar.*")
-add_dependencies(anchor_test avatars)
+target_compile_definitions(anchor_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(anchor_test avatar-eval avatars)
 
 # What a landmark model was trained for, and the refusal of a model made for
 # other avatars.

@@ -22,6 +22,7 @@
 #include "landmarks/anchors.h"
 #include "landmarks/oracle.h"
 #include "pipeline/anchor_job.h"
+#include "tests/pipeline/cli_run.h"
 #include "tests/test_dirs.h"
 
 namespace ae {
@@ -127,6 +128,7 @@ void CheckBar(const std::string& name, const Root& root, bool check_determinism)
   // The sidecar beside the glTF is what every job now reads.
   const AvatarLandmarks placed = ApplyAvatarLandmarks(mine_path, {}, &mine);
   EXPECT_EQ(placed.origin, "sidecar");
+  EXPECT_EQ(json::parse(test::ReadWholeFile(o.out))["scheme"], "avatar-eval-100");
   ASSERT_EQ(placed.anchors.size(), 100u);
   Avatar amara = LoadAvatar((kAmara / "amara.gltf").string(), lo);
   const AvatarLandmarks truth = ApplyAvatarLandmarks((kAmara / "amara.gltf").string(), {}, &amara);
@@ -222,6 +224,11 @@ TEST(AnchorJob, AnOutInAMissingFolderIsAnIoErrorBeforeAnyWork) {
               "--out " + o.out + ": folder " + dir + "/no/such/folder does not exist");
   }
   EXPECT_FALSE(fs::exists(dir + "/no"));
+  // Through the binary: exit 4 (I/O), one line on stderr.
+  const test::CliRun run = test::RunCli("anchor --avatar amara --out " + o.out);
+  EXPECT_EQ(run.code, 4);
+  EXPECT_EQ(run.err, "avatar-eval: error: --out " + o.out + ": folder " + dir +
+                         "/no/such/folder does not exist\n");
   o.out = dir + "/a.anchors.json";
   o.overlay = dir + "/missing/a.png";
   try {
