@@ -82,7 +82,8 @@ add_dependencies(user_files_cli_test avatar-eval avatars)
 # Landmark anchors for any avatar: a gltfpack-written, extras-stripped avatar
 # with _L/_R names and a sidecar scored end to end with the oracle.
 ae_add_test(NAME any_avatar_test SOURCES any_avatar_test.cpp
-  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+  LIBS ae_pipeline nlohmann_json::nlohmann_json
+  SLOW_CASES "AnyAvatarCli.NewHeadGetsAnchorsAndATrainedDetector")
 target_compile_definitions(any_avatar_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(any_avatar_test avatar-eval avatars)
 

@@ -191,6 +191,71 @@ TEST(AnyAvatarCli, PackedStrippedAvatarWithASidecarScoresZeroAgainstItself) {
                          "beside it (see README \"Any avatar\")\n");
 }
 
+// Issue 12's end-to-end path for a new head with the image detector: a
+// gltfpack-written head without extras and with _L/_R names gets anchors
+// from `anchor`, a detector from `train-landmarks` (tiny settings: the test
+// checks the path, not accuracy); the installed model is refused on it with
+// the command that trains one, and the trained model scores GT against
+// itself exactly 0 / F1 1.
+TEST(AnyAvatarCli, NewHeadGetsAnchorsAndATrainedDetector) {
+  if (std::system("command -v gltfpack >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "gltfpack (Debian package gltfpack) is missing";
+  if (!test::HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing";
+  const std::string dir = test::FreshTmpDir("new_head");
+  const fs::path d(dir);
+  ASSERT_EQ(std::system(("gltfpack -i " + (kAmara / "amara.gltf").string() + " -o " + dir +
+                         "/packed.gltf >/dev/null 2>&1")
+                            .c_str()),
+            0);
+  fs::copy_file(kAmara / "amara_albedo.png", d / "amara_albedo.png");
+  ASSERT_EQ(std::system(("/usr/bin/python3 " + std::string(AE_SOURCE_DIR) +
+                         "/tests/pipeline/strip_avatar_extras.py " + dir + "/packed.gltf " + dir +
+                         "/head.gltf")
+                            .c_str()),
+            0);
+  const std::string head = dir + "/head.gltf";
+  test::CliRun run =
+      test::RunCli("anchor --avatar " + head + " --out " + dir + "/head.anchors.json");
+  ASSERT_EQ(run.code, 0) << run.err;
+  ASSERT_EQ(
+      std::system(("/usr/bin/python3 -c \"import numpy as np; t = np.arange(12); "
+                   "w = np.stack([np.clip(np.sin(t / 11 * np.pi) * 1.4 - 0.4, 0, 1), "
+                   "(t % 3) / 2.0]).T.astype(np.float32); np.savez('" +
+                   dir + "/gt.npz', weights=w, names=np.array(['jawOpen', 'eyeBlinkLeft']))\"")
+                      .c_str()),
+      0);
+  const std::string gt = " --gt " + dir + "/gt.npz --pred " + dir + "/gt.npz";
+  const std::string flags = " --detector image --bootstrap 0 --no-cache --threads 2";
+  run = test::RunCli("score --avatar " + head + gt + flags);
+  EXPECT_EQ(run.code, 3);
+  EXPECT_NE(run.err.find("kazemi100.dat was trained for amara, kenji, lukas, not for " + head),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("avatar-eval train-landmarks --avatars " + head), std::string::npos)
+      << run.err;
+
+  run = test::RunCli("train-landmarks --avatars " + head +
+                     " --frames-per-avatar 8 --trees 4 --cascades 2 --oversampling 2 "
+                     "--shape-modes 4 --threads 2 --quiet --out " +
+                     dir + "/head.dat");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const json prov = json::parse(test::ReadWholeFile(dir + "/head.dat.json"));
+  EXPECT_EQ(prov["scheme"], "avatar-eval-100");
+  ASSERT_EQ(prov["avatars"].size(), 1u);
+  EXPECT_EQ(prov["avatars"][0]["name"], head);
+
+  run = test::RunCli("score --avatar " + head + gt + flags + " --landmark-model " + dir +
+                     "/head.dat --out " + dir + "/r");
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_EQ(run.err.find("trained for"), std::string::npos) << run.err;
+  const json r = Results(dir + "/r");
+  const json& m = r["pooled"]["metrics"];
+  for (const char* region : {"eyebrows", "eyes", "nose", "mouth", "jaw", "all"})
+    EXPECT_EQ(m[std::string(region) + ".mse_px2"]["value"], 0.0) << region;
+  EXPECT_EQ(m["lip_closure.f1"]["value"], 1.0);
+  EXPECT_EQ(r["settings"]["landmark_anchors"], "sidecar");
+}
+
 // The built-ins carry anchors for both shipped schemes: --scheme picks one;
 // either scheme's inner lips are shut at rest and open at jawOpen = 1.
 TEST(AnyAvatarCli, BuiltinsScoreWithEitherScheme) {
