@@ -283,13 +283,19 @@ TEST(AnyAvatarCli, BuiltinsScoreWithEitherScheme) {
     EXPECT_EQ(m["lip_closure.pred_closed_frames"]["value"], 2.0) << scheme;
     EXPECT_GT(m["mouth.mse_px2"]["value"].get<double>(), 100.0) << scheme;
   }
-  // The shipped image model has 100 points: not a model for ibug-68.
-  const test::CliRun run =
-      test::RunCli("score --avatar amara --scheme ibug-68 --gt " + dir + "/gt.npy --pred " + dir +
-                   "/rest.npy --detector image --no-cache");
-  EXPECT_EQ(run.code, 3) << run.err;
-  EXPECT_NE(run.err.find("not a model for scheme ibug-68 of 68 landmarks"), std::string::npos)
-      << run.err;
+  // The shipped image model is for avatar-eval-100 (its provenance says so):
+  // not a model for ibug-68, even when named.
+  for (const std::string& named : {std::string(), " --landmark-model " + std::string(AE_ASSET_DIR) +
+                                                      "/landmarks/kazemi100.dat"}) {
+    const test::CliRun run =
+        test::RunCli("score --avatar amara --scheme ibug-68 --gt " + dir + "/gt.npy --pred " + dir +
+                     "/rest.npy --detector image --no-cache" + named);
+    EXPECT_EQ(run.code, 3) << run.err;
+    EXPECT_NE(run.err.find("kazemi100.dat: trained for scheme avatar-eval-100, the avatar's "
+                           "landmarks are ibug-68"),
+              std::string::npos)
+        << run.err;
+  }
 }
 
 }  // namespace
