@@ -73,8 +73,10 @@ struct DetectorOptions {
   FaceFinderOptions face;
   // 1: one facemark fit in the cascade's box. 2: a second fit in the box that
   // best places the model's mean shape on the first fit's points (square box,
-  // least squares), which removes most of the cascade box jitter.
-  int passes = 1;
+  // least squares), which removes most of the cascade box jitter. 2 by
+  // default: with the mix-trained model it lowers eyes 1.02 -> 0.88 px and
+  // jaw 1.68 -> 1.54 px on the plausible bench (landmarks/README.md).
+  int passes = 2;
   // How the FacemarkKazemi models are evaluated: "native" runs the model
   // with landmarks/kazemi_model.h (the arithmetic of OpenCV 4.6's fit; same
   // points to 1e-3 px in landmarks_detector_test and the same bench table, at

@@ -41,7 +41,7 @@ struct BenchLandmarksOptions {
   std::vector<ExpressionDistribution> distributions = AllExpressionDistributions();
   std::string model;  // empty = DefaultLandmarkModelPath()
   FaceFinderOptions face;
-  int passes = 1;                    // DetectorOptions::passes
+  int passes = 2;                    // DetectorOptions::passes
   bool parts = true;                 // use the part models installed beside the model
   std::string evaluator = "native";  // DetectorOptions::evaluator
   RefineOptions refine;

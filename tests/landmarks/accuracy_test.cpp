@@ -1,7 +1,8 @@
 // The shipped image landmark model against the oracle on the held-out bench
 // sets (`avatar-eval bench-landmarks` defaults: 1,002 renders of all three
 // identities per distribution, seeds training does not use), for the default
-// detector (Haar + Kazemi + mouth part model, no Ceres refinement): the
+// detector (Haar + Kazemi in two passes + mouth part model, no Ceres
+// refinement): the
 // issue-4 bar on the plausible distribution, issue 18's on the realistic one,
 // and on the random one a guard at the level reached, because issue 12's bar
 // there (mouth <= 2.0 px, all <= 2.0 px) is not met by this detector (see
@@ -55,7 +56,7 @@ TEST(LandmarkAccuracyTest, HeldOutBenchMeetsTheBar) {
 
 // Issue 12: independent random, noisy and over-driven combinations. Its bar
 // (mouth <= 2.0, all <= 2.0 px) is NOT met: the shipped model reaches mouth
-// 4.60, all 3.02 px (10.17 / 6.33 before the mix). This guards that level
+// 4.01, all 2.74 px (10.17 / 6.33 before the mix). This guards that level
 // (+10%) until a detector that meets the bar replaces it.
 TEST(LandmarkAccuracyTest, RandomDistributionHoldsTheLevelReached) {
   const BenchLandmarksResult res = Bench(ExpressionDistribution::kRandom);
@@ -63,8 +64,8 @@ TEST(LandmarkAccuracyTest, RandomDistributionHoldsTheLevelReached) {
   ASSERT_GE(r.frames, 1000);
   EXPECT_GE(r.found, 0.99 * r.frames);
   const BenchVariant& detector = Default(r, res.table);
-  EXPECT_LE(detector.rmse.at("mouth"), 5.1);
-  EXPECT_LE(detector.rmse.at("all"), 3.35);
+  EXPECT_LE(detector.rmse.at("mouth"), 4.4);
+  EXPECT_LE(detector.rmse.at("all"), 3.0);
 }
 
 // Issue 18: capture-like motion (the bar is on every built-in avatar; the
