@@ -258,12 +258,19 @@ TEST(GltfVariants, RenderLikeTheOriginal) {
       EXPECT_EQ(landmarks, original.landmarks.size());
       EXPECT_TRUE(warnings.empty()) << warnings.front();
     } else {
+      // gltfpack reorders triangles and vertices: the anchors and the lip
+      // contact pairs (vertex indices) are dropped, each with a warning.
       EXPECT_EQ(landmarks, 0u) << file;
-      ASSERT_EQ(warnings.size(), 1u) << file;
-      EXPECT_NE(warnings[0].find("extras.avatar_eval.landmarks: 100 anchors dropped: "
-                                 "asset.generator 'gltfpack 0.18' reorders triangles"),
+      ASSERT_EQ(warnings.size(), 2u) << file;
+      std::string all;
+      for (const std::string& w : warnings) all += w + "\n";
+      EXPECT_NE(all.find("extras.avatar_eval.landmarks: 100 anchors dropped: "
+                         "asset.generator 'gltfpack 0.18' reorders triangles"),
                 std::string::npos)
-          << warnings[0];
+          << all;
+      EXPECT_NE(all.find("extras.avatar_eval.lipContact: dropped: asset.generator 'gltfpack"),
+                std::string::npos)
+          << all;
     }
   }
   std::vector<std::string> warnings;
