@@ -18,7 +18,8 @@ target_compile_definitions(compare_images_test PRIVATE AE_CLI="$<TARGET_FILE:ava
 add_dependencies(compare_images_test avatar-eval)
 
 # `score`, `merge`, `table` on short ranges of the demo sweep (oracle mostly).
-ae_add_test(NAME score_test SOURCES score_test.cpp LIBS ae_pipeline ae_metrics)
+ae_add_test(NAME score_test SOURCES score_test.cpp LIBS ae_pipeline ae_metrics
+  SLOW_CASES "ScoreJob.ResultsDoNotDependOnTheThreadCount")
 add_dependencies(score_test avatars demo_sequences landmark_model)
 
 # The issue-5 bar on the demo test set (both detectors, ~25k frames): slow.
@@ -75,15 +76,17 @@ add_dependencies(coefficient_files_test avatar-eval avatars)
 # manifest (NumPy / Python written files; Makefile.eval on a short window).
 ae_add_test(NAME user_files_cli_test SOURCES user_files_cli_test.cpp
   LIBS ae_pipeline nlohmann_json::nlohmann_json
-  SLOW_CASES "UserFilesCli.VideoReadsEveryFormatAtItsOwnRate:UserFilesCli.ManifestWithACsvPredictionAndAnNpzGtPlansAndScores")
+  SLOW_CASES "UserFilesCli.VideoReadsEveryFormatAtItsOwnRate:UserFilesCli.ManifestWithACsvPredictionAndAnNpzGtPlansAndScores:UserFilesCli.LandmarksTakeTheFlagsOfScore")
 target_compile_definitions(user_files_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(user_files_cli_test avatar-eval avatars)
 
 # Landmark anchors for any avatar: a gltfpack-written, extras-stripped avatar
-# with _L/_R names and a sidecar scored end to end with the oracle.
+# with _L/_R names and a sidecar scored end to end with the oracle and a
+# detector trained for it (the issue-12 bar; slow: it fits the fast budget no
+# longer).
 ae_add_test(NAME any_avatar_test SOURCES any_avatar_test.cpp
   LIBS ae_pipeline nlohmann_json::nlohmann_json
-  SLOW_CASES "AnyAvatarCli.NewHeadGetsAnchorsAndATrainedDetector")
+  LABEL slow)
 target_compile_definitions(any_avatar_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(any_avatar_test avatar-eval avatars)
 
@@ -99,7 +102,7 @@ add_dependencies(vertex_sets_test avatars)
 # same checks stays in the fast subset.
 ae_add_test(NAME vertex_model_test SOURCES vertex_model_test.cpp
   LIBS ae_pipeline ae_metrics nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO
-  SLOW_CASES "VertexModel.DecodedVerticesOnAnObjTemplateScoreAsTheGltf")
+  SLOW_CASES "VertexModel.DecodedVerticesOnAnObjTemplateScoreAsTheGltf:VertexModel.FewFramesOnAnObjTemplateScoreAsTheGltf")
 target_compile_definitions(vertex_model_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(vertex_model_test avatar-eval avatars demo_sequences)
 
