@@ -75,6 +75,22 @@ void WriteText(const fs::path& p, const std::string& text) {
   f << text;
 }
 
+// DIR/head.gltf: amara written by gltfpack, then every avatar_eval extra
+// stripped, materials renamed and morph targets renamed to _L/_R
+// (strip_avatar_extras.py); its texture copied beside it.
+void WritePackedStrippedHead(const std::string& dir) {
+  ASSERT_EQ(std::system(("gltfpack -i " + (kAmara / "amara.gltf").string() + " -o " + dir +
+                         "/packed.gltf >/dev/null 2>&1")
+                            .c_str()),
+            0);
+  fs::copy_file(kAmara / "amara_albedo.png", fs::path(dir) / "amara_albedo.png");
+  ASSERT_EQ(std::system(("/usr/bin/python3 " + std::string(AE_SOURCE_DIR) +
+                         "/tests/pipeline/strip_avatar_extras.py " + dir + "/packed.gltf " + dir +
+                         "/head.gltf")
+                            .c_str()),
+            0);
+}
+
 json Results(const std::string& dir) {
   std::ifstream f(dir + "/results.json");
   return json::parse(f);
@@ -86,16 +102,7 @@ TEST(AnyAvatarCli, PackedStrippedAvatarWithASidecarScoresZeroAgainstItself) {
   if (!test::HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing";
   const std::string dir = test::FreshTmpDir("any_avatar");
   const fs::path d(dir);
-  ASSERT_EQ(std::system(("gltfpack -i " + (kAmara / "amara.gltf").string() + " -o " + dir +
-                         "/packed.gltf >/dev/null 2>&1")
-                            .c_str()),
-            0);
-  fs::copy_file(kAmara / "amara_albedo.png", d / "amara_albedo.png");
-  ASSERT_EQ(std::system(("/usr/bin/python3 " + std::string(AE_SOURCE_DIR) +
-                         "/tests/pipeline/strip_avatar_extras.py " + dir + "/packed.gltf " + dir +
-                         "/head.gltf")
-                            .c_str()),
-            0);
+  ASSERT_NO_FATAL_FAILURE(WritePackedStrippedHead(dir));
   const std::string head_path = dir + "/head.gltf";
   LoadOptions lo;
   lo.load_images = false;
@@ -203,16 +210,7 @@ TEST(AnyAvatarCli, NewHeadGetsAnchorsAndATrainedDetector) {
   if (!test::HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing";
   const std::string dir = test::FreshTmpDir("new_head");
   const fs::path d(dir);
-  ASSERT_EQ(std::system(("gltfpack -i " + (kAmara / "amara.gltf").string() + " -o " + dir +
-                         "/packed.gltf >/dev/null 2>&1")
-                            .c_str()),
-            0);
-  fs::copy_file(kAmara / "amara_albedo.png", d / "amara_albedo.png");
-  ASSERT_EQ(std::system(("/usr/bin/python3 " + std::string(AE_SOURCE_DIR) +
-                         "/tests/pipeline/strip_avatar_extras.py " + dir + "/packed.gltf " + dir +
-                         "/head.gltf")
-                            .c_str()),
-            0);
+  ASSERT_NO_FATAL_FAILURE(WritePackedStrippedHead(dir));
   const std::string head = dir + "/head.gltf";
   test::CliRun run =
       test::RunCli("anchor --avatar " + head + " --out " + dir + "/head.anchors.json");
