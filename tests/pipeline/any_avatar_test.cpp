@@ -209,7 +209,6 @@ TEST(AnyAvatarCli, NewHeadGetsAnchorsAndATrainedDetector) {
     GTEST_SKIP() << "gltfpack (Debian package gltfpack) is missing";
   if (!test::HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy is missing";
   const std::string dir = test::FreshTmpDir("new_head");
-  const fs::path d(dir);
   ASSERT_NO_FATAL_FAILURE(WritePackedStrippedHead(dir));
   const std::string head = dir + "/head.gltf";
   test::CliRun run =
