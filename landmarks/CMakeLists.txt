@@ -11,6 +11,7 @@ add_library(ae_landmarks
   srgb8.cpp
   cv_image.cpp
   detector.cpp
+  cnn_part.cpp
   kazemi_trainer.cpp
   kazemi_model.cpp
   shape_model.cpp

@@ -15,6 +15,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "decoder/error.h"
+#include "landmarks/cnn_part.h"
 #include "landmarks/cv_image.h"
 #include "landmarks/kazemi_model.h"
 
@@ -263,6 +264,7 @@ struct LandmarkDetector::Impl {
   std::unique_ptr<FaceFinder> finder;
   Facemark face;
   std::vector<Facemark> parts;
+  std::vector<std::unique_ptr<CnnPartModel>> cnn_parts;
   int passes = 1;
   std::string hash;
   DetectorTimings timings;
@@ -289,13 +291,23 @@ LandmarkDetector::LandmarkDetector(const DetectorOptions& options) : impl_(new I
     impl_->hash += "+" + HashFile(pm.model);
     impl_->parts.push_back(std::move(f));
   }
+  for (const PartModel& pm : options.cnn_parts) {
+    for (int i : pm.indices)
+      if (i < 0 || i >= n)
+        throw UsageError(pm.model + ": part index " + std::to_string(i) + " outside [0, " +
+                         std::to_string(n) + ")");
+    impl_->cnn_parts.push_back(std::make_unique<CnnPartModel>(pm.model, pm.indices));
+    impl_->hash += "+" + HashFile(pm.model) + "." + HashFile(pm.model + ".json");
+  }
   impl_->finder = std::make_unique<FaceFinder>(options.face);
 }
 
 LandmarkDetector::~LandmarkDetector() = default;
 
 std::string LandmarkDetector::id() const {
-  return impl_->parts.empty() ? "haar+kazemi" : "haar+kazemi+parts";
+  std::string id = impl_->parts.empty() ? "haar+kazemi" : "haar+kazemi+parts";
+  if (!impl_->cnn_parts.empty()) id += "+cnn";
+  return id;
 }
 
 int LandmarkDetector::points() const { return static_cast<int>(impl_->face.mean.size()); }
@@ -326,6 +338,11 @@ bool LandmarkDetector::Detect(const Image& image, float* xy, FaceBox* box_out) {
       xy[2 * part.indices[k]] = impl_->part_xy[2 * k];
       xy[2 * part.indices[k] + 1] = impl_->part_xy[2 * k + 1];
     }
+  }
+  if (!impl_->cnn_parts.empty()) {
+    const auto tc = Clock::now();
+    for (auto& cnn : impl_->cnn_parts) cnn->Fit(image, xy);
+    impl_->timings.cnn_ms = Ms(tc, Clock::now());
   }
   if (box_out) *box_out = box;
   return true;

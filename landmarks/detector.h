@@ -70,6 +70,9 @@ bool PartBox(const float* xy, const std::vector<int>& indices, FaceBox* box);
 struct DetectorOptions {
   std::string model;             // FacemarkKazemi model file (required)
   std::vector<PartModel> parts;  // optional second stage, applied in order
+  // Optional last stage: CNN part models (landmarks/cnn_part.h), applied in
+  // order after `parts`, each refining its points from patches around them.
+  std::vector<PartModel> cnn_parts;
   FaceFinderOptions face;
   // 1: one facemark fit in the cascade's box. 2: a second fit in the box that
   // best places the model's mean shape on the first fit's points (square box,
@@ -90,6 +93,7 @@ struct DetectorTimings {
   double face_ms = 0;     // downscale + sRGB encode + cascade
   double convert_ms = 0;  // sRGB encoding of the crops for the facemark ("opencv" only)
   double fit_ms = 0;      // facemark fits (all stages)
+  double cnn_ms = 0;      // CNN part models (crop + network)
 };
 
 class LandmarkDetector {
@@ -106,11 +110,11 @@ class LandmarkDetector {
   bool Detect(const Image& image, float* xy, FaceBox* box = nullptr);
 
   int points() const;
-  // "haar+kazemi", or "haar+kazemi+parts" with part models (the detector id
-  // written to sidecars).
+  // "haar+kazemi", "haar+kazemi+parts" with part models, then "+cnn" with
+  // CNN part models (the detector id written to sidecars).
   std::string id() const;
   // FNV-1a 64-bit hash of the model file, 16 hex digits (then "+HASH" per
-  // part model).
+  // part model, then per CNN part model: its ONNX file's, "." its JSON's).
   const std::string& model_hash() const;
   const DetectorTimings& last_timings() const;
 

@@ -16,6 +16,7 @@ add_library(ae_pipeline
   manifest.cpp
   batch_plan.cpp
   anchor_job.cpp
+  landmark_crops_job.cpp
 )
 target_link_libraries(ae_pipeline
   PUBLIC ae_render ae_decoder ae_assets ae_landmarks ae_metrics

@@ -111,6 +111,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   dopt.passes = o.passes;
   dopt.evaluator = o.evaluator;
   if (o.parts) dopt.parts = InstalledPartModels(model, scheme);
+  if (o.cnn) dopt.cnn_parts = InstalledCnnPartModels(model, scheme);
   LandmarkDetector detector(dopt);
   const ShapeModel shape_model = ReadShapeModel(model + ".shape.npy");
 

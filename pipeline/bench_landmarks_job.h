@@ -43,6 +43,7 @@ struct BenchLandmarksOptions {
   FaceFinderOptions face;
   int passes = 2;                    // DetectorOptions::passes
   bool parts = true;                 // use the part models installed beside the model
+  bool cnn = true;                   // use the CNN part models installed beside the model
   std::string evaluator = "native";  // DetectorOptions::evaluator
   RefineOptions refine;
   float closure_px = 2.0f;

@@ -43,6 +43,7 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
   m.detector.model = path;
   try {
     m.detector.parts = InstalledPartModels(path, scheme);
+    m.detector.cnn_parts = InstalledCnnPartModels(path, scheme);
     m.first_detector = std::make_unique<LandmarkDetector>(m.detector);
   } catch (const Error& e) {
     // A model of another scheme: say which scheme it was checked against.

@@ -51,6 +51,18 @@ std::vector<PartModel> InstalledPartModels(const std::string& model, const Landm
   return parts;
 }
 
+std::vector<PartModel> InstalledCnnPartModels(const std::string& model,
+                                              const LandmarkScheme& scheme) {
+  std::vector<PartModel> parts;
+  for (const std::string& region : SchemeRegionNames())
+    for (int stage = 1;; ++stage) {
+      const std::string path = model + "." + region + ".cnn" + std::to_string(stage) + ".onnx";
+      if (!fs::exists(path)) break;
+      parts.push_back(PartModel{path, scheme.Indices(region)});
+    }
+  return parts;
+}
+
 std::string LandmarksJobOptions::Validate() const {
   if (out.empty()) return "--out: the output prefix is required";
   if (detector != "image" && detector != "oracle")
@@ -93,6 +105,7 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     d.face = o.face;
     d.evaluator = o.evaluator;
     d.parts = InstalledPartModels(model, sch);
+    d.cnn_parts = InstalledCnnPartModels(model, sch);
     detector = std::make_unique<LandmarkDetector>(d);
     if (sch.size() != detector->points())
       throw InputError(model + ": model has " + std::to_string(detector->points()) +

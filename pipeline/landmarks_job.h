@@ -27,6 +27,11 @@ std::string DefaultLandmarkModelPath();
 // The part models installed beside `model` (MODEL.mouth.dat, MODEL.eyes.dat,
 // ... for the scheme's regions, when the file exists), with their indices.
 std::vector<PartModel> InstalledPartModels(const std::string& model, const LandmarkScheme& scheme);
+// The CNN part models installed beside `model` (MODEL.REGION.cnnN.onnx with
+// its .json, landmarks/cnn_part.h, for N = 1, 2, ... while the file exists:
+// the stages in the order they run) for the scheme's regions.
+std::vector<PartModel> InstalledCnnPartModels(const std::string& model,
+                                              const LandmarkScheme& scheme);
 
 struct LandmarksJobOptions {
   // Source: either a sequence to render...

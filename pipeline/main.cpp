@@ -19,6 +19,7 @@
 #include "pipeline/compare_job.h"
 #include "pipeline/contact_sheet.h"
 #include "pipeline/exit_codes.h"
+#include "pipeline/landmark_crops_job.h"
 #include "pipeline/landmarks_job.h"
 #include "pipeline/merge_job.h"
 #include "pipeline/render_job.h"
@@ -221,9 +222,43 @@ int main(int argc, char** argv) {
   train_cmd->add_flag("--quiet", train.quiet, "No progress line");
   train_cmd->add_option("--out", train.out, "Model path (.dat)")->required();
 
+  // landmark-crops: the training set of a CNN part model.
+  ae::LandmarkCropsOptions crops;
+  bool crops_no_mirror = false;
+  CLI::App* crops_cmd = app.add_subcommand(
+      "landmark-crops",
+      "Write the crops and oracle targets a CNN part model trains on (landmarks/cnn/)");
+  crops_cmd->add_option("--avatars", crops.set.avatars, "Avatars to render (repeatable)")
+      ->capture_default_str();
+  crops_cmd->add_option("--frames-per-avatar", crops.set.frames_per_avatar, "Renders per avatar")
+      ->capture_default_str();
+  AddAnchorOptions(crops_cmd, &crops.set.anchors);
+  std::string crops_mix = ae::FormatDistributionMix(crops.set.mix);
+  crops_cmd->add_option("--mix", crops_mix, "Expression distributions by share, NAME=SHARE,...")
+      ->capture_default_str();
+  crops_cmd->add_option("--expression-seed", crops.set.expression_seed, "Expression seed")
+      ->capture_default_str();
+  crops_cmd->add_option("--jitter-seed", crops.set.jitter_seed, "Pose/lighting/crop jitter seed")
+      ->capture_default_str();
+  crops_cmd->add_option("--model", crops.model, "Model placing the crops (default: installed)");
+  crops_cmd->add_option("--region", crops.region, "Scheme region the network fits")
+      ->capture_default_str();
+  crops_cmd->add_option("--patch-size", crops.patch_size, "Patch side in pixels (even)")
+      ->capture_default_str();
+  crops_cmd->add_option("--scale", crops.scale, "Image pixels per patch pixel")
+      ->capture_default_str();
+  crops_cmd->add_option("--jitter-copies", crops.jitter_copies, "Extra jittered patches per point")
+      ->capture_default_str();
+  crops_cmd->add_option("--jitter-px", crops.jitter_px, "Jitter of the copies, px (sigma)")
+      ->capture_default_str();
+  crops_cmd->add_flag("--no-mirror", crops_no_mirror, "Do not add mirrored renders");
+  crops_cmd->add_flag("--quiet", crops.quiet, "No progress line");
+  crops_cmd->add_option("--out", crops.out, "Output folder")->required();
+
   // bench-landmarks
   ae::BenchLandmarksOptions bench;
   bool bench_no_parts = false;
+  bool bench_no_cnn = false;
   CLI::App* bench_cmd = app.add_subcommand(
       "bench-landmarks", "Image landmarks vs the oracle on held-out renders: the issue-4 table");
   bench_cmd->add_option("--model", bench.model, "Model (default: the installed one)");
@@ -246,6 +281,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--passes", bench.passes, "Facemark passes (1 or 2)")
       ->capture_default_str();
   bench_cmd->add_flag("--no-parts", bench_no_parts, "Without the second-stage part models");
+  bench_cmd->add_flag("--no-cnn", bench_no_cnn, "Without the CNN part models");
   bench_cmd->add_option("--evaluator", bench.evaluator, "native or opencv")->capture_default_str();
   bench_cmd->add_flag("--quiet", bench.quiet, "No progress line");
 
@@ -535,8 +571,17 @@ int main(int argc, char** argv) {
                    "%.0f s)\n",
                    r.model_path.c_str(), r.model_bytes, r.samples, r.renders, per.c_str(),
                    r.render_seconds, r.train_seconds);
+    } else if (*crops_cmd) {
+      crops.mirror = !crops_no_mirror;
+      crops.set.mix = ae::ParseDistributionMix(crops_mix, "--mix");
+      const ae::LandmarkCropsResult r = ae::RunLandmarkCropsJob(crops);
+      std::fprintf(stderr,
+                   "wrote %ld patches of %d points from %d renders (%d without a face) to %s in "
+                   "%.0f s\n",
+                   r.patches, r.points, r.renders, r.faces_missed, r.out.c_str(), r.seconds);
     } else if (*bench_cmd) {
       bench.parts = !bench_no_parts;
+      bench.cnn = !bench_no_cnn;
       if (!bench_distributions.empty()) {
         bench.distributions.clear();
         for (const std::string& d : bench_distributions)

@@ -10,6 +10,10 @@ ae_add_test(NAME landmarks_oracle_test SOURCES oracle_test.cpp
   LIBS ae_landmarks ae_render_test_scenes)
 ae_add_test(NAME landmarks_shape_model_test SOURCES shape_model_test.cpp LIBS ae_landmarks)
 ae_add_test(NAME landmarks_detector_test SOURCES detector_test.cpp LIBS ae_landmarks)
+# CNN part models: patch geometry, the description, the shipped ONNX model.
+ae_add_test(NAME landmarks_cnn_part_test SOURCES cnn_part_test.cpp LIBS ae_landmarks
+  ${OpenCV_LIBS})
+add_dependencies(landmarks_cnn_part_test avatars landmark_model)
 # Closest points on a mesh (the anchor fit's queries): the tree equals brute force.
 ae_add_test(NAME landmarks_mesh_closest_point_test SOURCES mesh_closest_point_test.cpp
   LIBS ae_landmarks)

@@ -1,0 +1,178 @@
+#include "landmarks/cnn_part.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "decoder/error.h"
+#include "landmarks/cv_image.h"
+
+namespace ae {
+
+namespace {
+
+using json = nlohmann::json;
+
+int IntField(const json& j, const std::string& path, const char* key, int lo, int hi) {
+  if (!j.contains(key) || !j[key].is_number_integer())
+    throw InputError(path + ": " + key + ": expected an integer");
+  const long v = j[key].get<long>();
+  if (v < lo || v > hi)
+    throw InputError(path + ": " + key + " = " + std::to_string(v) + ": must be in [" +
+                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+CnnPartInfo ReadCnnPartInfo(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw IoError(path + ": cannot open the CNN part model description");
+  json j;
+  try {
+    j = json::parse(f);
+  } catch (const json::exception& e) {
+    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object() || j.value("format", std::string()) != "avatar-eval-cnn-part")
+    throw InputError(path + ": format: expected \"avatar-eval-cnn-part\"");
+  if (IntField(j, path, "version", 1, 1000) != 1)
+    throw InputError(path + ": version = " + j["version"].dump() + ": only version 1 is known");
+  CnnPartInfo info;
+  if (!j.contains("region") || !j["region"].is_string())
+    throw InputError(path + ": region: expected a string");
+  info.region = j["region"].get<std::string>();
+  info.points = IntField(j, path, "points", 1, 1000);
+  info.patch_size = IntField(j, path, "patchSize", 8, 256);
+  if (info.patch_size % 2 != 0)
+    throw InputError(path + ": patchSize = " + std::to_string(info.patch_size) + ": must be even");
+  info.scale = j.contains("scale") ? IntField(j, path, "scale", 1, 8) : 1;
+  info.passes = IntField(j, path, "passes", 1, 4);
+  return info;
+}
+
+bool CnnPatchCorner(float x, float y, int block, int* x0, int* y0) {
+  if (!std::isfinite(x) || !std::isfinite(y) || std::fabs(x) > 1e6f || std::fabs(y) > 1e6f)
+    return false;
+  // The pixel containing (x, y) is (floor(x), floor(y)); the patch's centre
+  // is the corner shared by its four middle pixels, the one nearest (x, y).
+  *x0 = static_cast<int>(std::lround(x)) - block / 2;
+  *y0 = static_cast<int>(std::lround(y)) - block / 2;
+  return true;
+}
+
+void AppendCnnPatch(const Image& image, int x0, int y0, int p, int scale,
+                    std::vector<uint8_t>* out) {
+  const size_t base = out->size();
+  const int block = p * scale;
+  out->resize(base + static_cast<size_t>(p) * p * 3, 0);
+  const cv::Rect inside =
+      cv::Rect(x0, y0, block, block) & cv::Rect(0, 0, image.width, image.height);
+  if (inside.area() <= 0) return;
+  cv::Mat full = cv::Mat::zeros(block, block, CV_8UC3);
+  EncodeBgr8(image, inside)
+      .copyTo(full(cv::Rect(inside.x - x0, inside.y - y0, inside.width, inside.height)));
+  cv::Mat small = full;
+  if (scale > 1) cv::resize(full, small, cv::Size(p, p), 0, 0, cv::INTER_AREA);
+  for (int y = 0; y < p; ++y)
+    std::copy_n(small.ptr<uint8_t>(y), static_cast<size_t>(p) * 3,
+                out->data() + base + static_cast<size_t>(y) * p * 3);
+}
+
+struct CnnPartModel::Impl {
+  CnnPartInfo info;
+  std::vector<int> indices;
+  cv::dnn::Net net;
+  std::vector<uint8_t> patches;
+  std::vector<int> corners;
+};
+
+CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& indices)
+    : impl_(new Impl) {
+  if (!std::filesystem::exists(model)) throw IoError(model + ": cannot open the CNN part model");
+  impl_->info = ReadCnnPartInfo(model + ".json");
+  impl_->indices = indices;
+  const int k = static_cast<int>(indices.size());
+  if (k != impl_->info.points)
+    throw InputError(model + ".json: points = " + std::to_string(impl_->info.points) +
+                     ": the scheme's region " + impl_->info.region + " has " + std::to_string(k));
+  try {
+    impl_->net = cv::dnn::readNetFromONNX(model);
+  } catch (const cv::Exception& e) {
+    std::string m = e.msg;
+    std::replace(m.begin(), m.end(), '\n', ' ');
+    throw InputError(model + ": OpenCV dnn cannot import the network: " + m);
+  }
+  if (impl_->net.empty()) throw InputError(model + ": OpenCV dnn read an empty network");
+  impl_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  // Probe once so a wrong output shape is reported at load, not per frame.
+  const int p = impl_->info.patch_size;
+  cv::Mat blob(std::vector<int>{k, 3, p, p}, CV_32F, cv::Scalar(0.5));
+  cv::Mat out;
+  try {
+    impl_->net.setInput(blob);
+    out = impl_->net.forward();
+  } catch (const cv::Exception& e) {
+    std::string m = e.msg;
+    std::replace(m.begin(), m.end(), '\n', ' ');
+    throw InputError(model + ": the network does not run on a (" + std::to_string(k) + ", 3, " +
+                     std::to_string(p) + ", " + std::to_string(p) + ") input: " + m);
+  }
+  if (out.dims != 2 || out.size[0] != k || out.size[1] != 2 * k)
+    throw InputError(model + ": output has " + std::to_string(out.total()) + " values, expected (" +
+                     std::to_string(k) + ", " + std::to_string(2 * k) + ") for region " +
+                     impl_->info.region);
+}
+
+CnnPartModel::~CnnPartModel() = default;
+
+const CnnPartInfo& CnnPartModel::info() const { return impl_->info; }
+
+bool CnnPartModel::Fit(const Image& image, float* xy) {
+  const int p = impl_->info.patch_size, scale = impl_->info.scale, block = p * scale;
+  const int k = static_cast<int>(impl_->indices.size());
+  std::vector<int>& corner = impl_->corners;
+  corner.resize(2 * k);
+  bool any = false;
+  for (int pass = 0; pass < impl_->info.passes; ++pass) {
+    impl_->patches.clear();
+    for (int i = 0; i < k; ++i) {
+      const int l = impl_->indices[i];
+      if (!CnnPatchCorner(xy[2 * l], xy[2 * l + 1], block, &corner[2 * i], &corner[2 * i + 1]))
+        return any;
+      AppendCnnPatch(image, corner[2 * i], corner[2 * i + 1], p, scale, &impl_->patches);
+    }
+    cv::Mat blob(std::vector<int>{k, 3, p, p}, CV_32F);
+    float* b = blob.ptr<float>();
+    const size_t plane = static_cast<size_t>(p) * p;
+    for (int i = 0; i < k; ++i) {
+      const uint8_t* px = impl_->patches.data() + i * plane * 3;
+      float* dst = b + i * plane * 3;
+      for (size_t q = 0; q < plane; ++q)
+        for (int c = 0; c < 3; ++c) dst[c * plane + q] = static_cast<float>(px[3 * q + c]) / 255.0f;
+    }
+    impl_->net.setInput(blob);
+    const cv::Mat out = impl_->net.forward();
+    const float half = 0.5f * static_cast<float>(block);
+    for (int i = 0; i < k; ++i) {
+      const float* row = out.ptr<float>(i);
+      if (!std::isfinite(row[2 * i]) || !std::isfinite(row[2 * i + 1])) return any;
+    }
+    for (int i = 0; i < k; ++i) {
+      const float* row = out.ptr<float>(i);
+      const int l = impl_->indices[i];
+      xy[2 * l] = static_cast<float>(corner[2 * i]) + half + row[2 * i] * half;
+      xy[2 * l + 1] = static_cast<float>(corner[2 * i + 1]) + half + row[2 * i + 1] * half;
+    }
+    any = true;
+  }
+  return any;
+}
+
+}  // namespace ae

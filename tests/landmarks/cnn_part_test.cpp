@@ -1,0 +1,217 @@
+// CNN part models (landmarks/cnn_part.h): patch geometry and pixels, the
+// model description, and the shipped mouth model run by OpenCV dnn.
+#include "landmarks/cnn_part.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "decoder/decoder.h"
+#include "decoder/error.h"
+#include "decoder/gltf_loader.h"
+#include "landmarks/oracle.h"
+#include "landmarks/srgb8.h"
+#include "render/renderer.h"
+
+namespace ae {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Tmp(const std::string& name) {
+  fs::create_directories(AE_TEST_TMP_DIR);
+  return std::string(AE_TEST_TMP_DIR) + "/" + name;
+}
+
+void Write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+const std::string kModel = std::string(AE_ASSET_DIR) + "/landmarks/kazemi100.dat.mouth.cnn2.onnx";
+
+TEST(CnnPatch, CornerIsThePatchWhoseCentreIsNearestThePoint) {
+  int x0 = 0, y0 = 0;
+  ASSERT_TRUE(CnnPatchCorner(100.4f, 50.6f, 32, &x0, &y0));
+  EXPECT_EQ(x0, 84);  // centre x0 + 16 = 100 = lround(100.4)
+  EXPECT_EQ(y0, 35);  // 35 + 16 = 51 = lround(50.6)
+  ASSERT_TRUE(CnnPatchCorner(-3.6f, 0.0f, 8, &x0, &y0));
+  EXPECT_EQ(x0, -8);
+  EXPECT_EQ(y0, -4);
+  EXPECT_FALSE(CnnPatchCorner(std::nanf(""), 1.0f, 32, &x0, &y0));
+  EXPECT_FALSE(CnnPatchCorner(1.0f, INFINITY, 32, &x0, &y0));
+  EXPECT_FALSE(CnnPatchCorner(1e7f, 1.0f, 32, &x0, &y0));
+}
+
+TEST(CnnPatch, PixelsAreTheEncodedImageAndZeroOutside) {
+  Image im;
+  im.width = 7;
+  im.height = 5;
+  im.rgb.resize(im.pixel_count() * 3);
+  for (size_t i = 0; i < im.rgb.size(); ++i) im.rgb[i] = static_cast<float>(i) / im.rgb.size();
+  std::vector<uint8_t> out = {9};  // appended after what is there
+  AppendCnnPatch(im, -2, 3, 4, 1, &out);
+  ASSERT_EQ(out.size(), 1u + 4 * 4 * 3);
+  EXPECT_EQ(out[0], 9);
+  const Srgb8Encoder& enc = Srgb8Encoder::Get();
+  for (int py = 0; py < 4; ++py)
+    for (int px = 0; px < 4; ++px) {
+      const int x = px - 2, y = py + 3;
+      const uint8_t* o = &out[1 + (py * 4 + px) * 3];
+      if (x < 0 || y >= im.height) {
+        EXPECT_EQ(o[0] | o[1] | o[2], 0) << px << "," << py;
+        continue;
+      }
+      const float* src = &im.rgb[(static_cast<size_t>(y) * im.width + x) * 3];
+      EXPECT_EQ(o[0], enc(src[2]));  // BGR
+      EXPECT_EQ(o[1], enc(src[1]));
+      EXPECT_EQ(o[2], enc(src[0]));
+    }
+}
+
+TEST(CnnPartInfo, ReadsAndRefusesWithTheField) {
+  const std::string good = Tmp("cnn_good.json");
+  Write(good, R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth", "points": 3,)"
+              R"( "patchSize": 16, "passes": 2, "recipe": {}})");
+  const CnnPartInfo info = ReadCnnPartInfo(good);
+  EXPECT_EQ(info.region, "mouth");
+  EXPECT_EQ(info.points, 3);
+  EXPECT_EQ(info.patch_size, 16);
+  EXPECT_EQ(info.passes, 2);
+
+  auto error_of = [](const std::string& text) {
+    const std::string p = Tmp("cnn_bad.json");
+    Write(p, text);
+    try {
+      ReadCnnPartInfo(p);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kInput);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of(R"({"format": "x"})").find("format"), std::string::npos);
+  EXPECT_NE(error_of(R"({"format": "avatar-eval-cnn-part", "version": 2, "region": "m",)"
+                     R"( "points": 3, "patchSize": 16, "passes": 1})")
+                .find("version = 2"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "m",)"
+                     R"( "points": 3, "patchSize": 15, "passes": 1})")
+                .find("patchSize = 15: must be even"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "m",)"
+                     R"( "patchSize": 16, "passes": 1})")
+                .find("points: expected an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
+  try {
+    ReadCnnPartInfo(Tmp("no_such.json"));
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kIo);
+  }
+}
+
+std::vector<int> MouthIndices(const Avatar& avatar) {
+  std::vector<int> idx;
+  for (size_t i = 0; i < avatar.landmarks.size(); ++i)
+    if (avatar.landmarks[i].region == "mouth") idx.push_back(static_cast<int>(i));
+  return idx;
+}
+
+TEST(CnnPartModel, ShippedModelRefinesTowardsTheOracleAndDoesNotDependOnThreads) {
+  const std::string path = std::string(AE_ASSET_DIR) + "/avatars/amara/amara.gltf";
+  const Avatar avatar = LoadAvatar(path);
+  const Decoder decoder(avatar);
+  Renderer renderer(avatar, RenderOptions{});
+  std::vector<float> w(avatar.coefficient_count(), 0.0f);
+  w[avatar.coefficient_index("jawOpen")] = 0.4f;
+  w[avatar.coefficient_index("mouthSmileLeft")] = 0.6f;
+  const Frame f = decoder.Decode(w);
+  Image im;
+  renderer.Render(f, &im);
+  std::vector<float> oracle(2 * avatar.landmarks.size());
+  std::vector<uint8_t> vis(avatar.landmarks.size());
+  ProjectOracle(avatar, f, renderer.camera(), &im, OracleOptions{}, oracle.data(), vis.data());
+  const std::vector<int> mouth = MouthIndices(avatar);
+
+  // Start 3 px off on every mouth point; the model moves them back.
+  std::vector<float> start = oracle;
+  for (size_t k = 0; k < mouth.size(); ++k) {
+    start[2 * mouth[k]] += (k % 2 ? 3.0f : -3.0f);
+    start[2 * mouth[k] + 1] += (k % 3 ? 2.0f : -2.0f);
+  }
+  auto rmse = [&](const std::vector<float>& xy) {
+    double s = 0;
+    for (int i : mouth)
+      s += std::pow(xy[2 * i] - oracle[2 * i], 2) + std::pow(xy[2 * i + 1] - oracle[2 * i + 1], 2);
+    return std::sqrt(s / mouth.size());
+  };
+  CnnPartModel model(kModel, mouth);
+  EXPECT_EQ(model.info().region, "mouth");
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  std::vector<float> one = start;
+  ASSERT_TRUE(model.Fit(im, one.data()));
+  cv::setNumThreads(2);
+  std::vector<float> two = start;
+  ASSERT_TRUE(model.Fit(im, two.data()));
+  cv::setNumThreads(threads);
+  EXPECT_EQ(one, two);  // bit for bit
+  EXPECT_LT(rmse(one), 0.5 * rmse(start)) << rmse(start) << " -> " << rmse(one);
+  // Points outside the part are not touched.
+  for (size_t i = 0; i < avatar.landmarks.size(); ++i)
+    if (avatar.landmarks[i].region != "mouth") {
+      EXPECT_EQ(one[2 * i], start[2 * i]);
+      EXPECT_EQ(one[2 * i + 1], start[2 * i + 1]);
+    }
+  // A non-finite point: nothing changes.
+  std::vector<float> bad = start;
+  bad[2 * mouth[3]] = std::nanf("");
+  std::vector<float> bad_copy = bad;
+  EXPECT_FALSE(model.Fit(im, bad.data()));
+  for (size_t i = 0; i < bad.size(); ++i)
+    if (!std::isnan(bad_copy[i])) EXPECT_EQ(bad[i], bad_copy[i]);
+}
+
+TEST(CnnPartModel, RefusesBrokenFilesWithTheirName) {
+  const std::string dir = Tmp("cnn_broken");
+  fs::create_directories(dir);
+  const std::string onnx = dir + "/m.mouth.cnn1.onnx";
+  // A truncated network.
+  {
+    std::ifstream in(kModel, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(onnx, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+    fs::copy_file(kModel + ".json", onnx + ".json", fs::copy_options::overwrite_existing);
+  }
+  std::vector<int> idx(32);
+  for (int i = 0; i < 32; ++i) idx[i] = i;
+  try {
+    CnnPartModel m(onnx, idx);
+    ADD_FAILURE() << "truncated model loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find(onnx), std::string::npos) << e.what();
+  }
+  // The region's size differs from the description's.
+  fs::copy_file(kModel, onnx, fs::copy_options::overwrite_existing);
+  idx.pop_back();
+  try {
+    CnnPartModel m(onnx, idx);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("points = 32"), std::string::npos) << e.what();
+  }
+  // No description beside it.
+  fs::remove(onnx + ".json");
+  try {
+    CnnPartModel m(onnx, idx);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kIo);
+  }
+}
+
+}  // namespace
+}  // namespace ae
