@@ -9,8 +9,11 @@
 namespace ae {
 
 // Linear-RGB colour of a region's dots: jaw yellow, eyebrows orange, eyes
-// cyan, nose magenta, mouth green; unknown regions white.
-void RegionColor(const std::string& region, float rgb[3]);
+// cyan, nose magenta, mouth green, as always; any other region of `scheme`
+// the k-th colour of a fixed 8-colour palette (blue, red, violet, pale green,
+// white, teal, pink, brown; repeating), k its place among the scheme's other
+// regions in report order. A region the scheme lacks is white.
+void RegionColor(const LandmarkScheme& scheme, const std::string& region, float rgb[3]);
 
 // Draws a filled disc of `radius` pixels at every landmark with a finite
 // position onto image.rgb (in place). Invisible landmarks (visibility 0, when

@@ -15,11 +15,6 @@ namespace {
 
 using nlohmann::json;
 
-bool IsRegion(const std::string& region) {
-  const auto& names = SchemeRegionNames();
-  return std::find(names.begin(), names.end(), region) != names.end();
-}
-
 std::pair<int, int> ParsePair(const json& j, const std::string& source, const std::string& field,
                               int count) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number_integer() || !j[1].is_number_integer())
@@ -31,11 +26,92 @@ std::pair<int, int> ParsePair(const json& j, const std::string& source, const st
   return {a, b};
 }
 
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+bool Contains(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The report order without a "regions" list: the paper's regions present,
+// in PaperRegionOrder(), then the others in order of first appearance.
+std::vector<std::string> DefaultOrder(const std::vector<std::string>& first_appearance) {
+  std::vector<std::string> order;
+  for (const std::string& r : PaperRegionOrder())
+    if (Contains(first_appearance, r)) order.push_back(r);
+  for (const std::string& r : first_appearance)
+    if (!Contains(order, r)) order.push_back(r);
+  return order;
+}
+
+// "regions": names in report order, or the descriptive {name, first, last}
+// objects of the shipped schemes (checked, the default order kept).
+std::vector<std::string> ParseRegions(const json& j, const LandmarkScheme& s,
+                                      const std::vector<std::string>& used,
+                                      const std::string& source) {
+  if (!j.is_array() || j.empty())
+    throw InputError(source + ": regions = " + j.dump() +
+                     ": expected an array of region names in report order");
+  const bool objects = j[0].is_object();
+  std::vector<std::string> listed;
+  for (size_t k = 0; k < j.size(); ++k) {
+    const std::string f = "regions[" + std::to_string(k) + "]";
+    const json& e = j[k];
+    if (objects != e.is_object() || (!objects && !e.is_string()) ||
+        (objects && (!e.contains("name") || !e["name"].is_string())))
+      throw InputError(source + ": " + f + " = " + e.dump() +
+                       ": expected a region name (or, in every entry, an object with a string "
+                       "\"name\")");
+    const std::string name = objects ? e["name"].get<std::string>() : e.get<std::string>();
+    if (!Contains(used, name))
+      throw InputError(source + ": " + f + " = '" + name +
+                       "': no landmark is in this region (regions must list exactly the "
+                       "regions the landmarks use: " +
+                       Join(used) + ")");
+    if (Contains(listed, name))
+      throw InputError(source + ": " + f + " = '" + name + "': listed twice");
+    if (objects) {
+      const std::vector<int> idx = s.Indices(name);
+      for (const auto& [key, want] :
+           {std::make_pair("first", idx.front()), std::make_pair("last", idx.back())}) {
+        if (!e.contains(key)) continue;
+        if (!e[key].is_number_integer() || e[key].get<long>() != want)
+          throw InputError(source + ": " + f + "." + key + " = " + e[key].dump() + ": region " +
+                           name + "'s " + key + " landmark is " + std::to_string(want));
+      }
+    }
+    listed.push_back(name);
+  }
+  for (const std::string& r : used)
+    if (!Contains(listed, r))
+      throw InputError(source + ": regions = " + j.dump() + ": region '" + r +
+                       "' is used by landmarks but not listed");
+  return objects ? DefaultOrder(used) : listed;
+}
+
 }  // namespace
 
-const std::vector<std::string>& SchemeRegionNames() {
-  static const std::vector<std::string> names = {"jaw", "eyebrows", "eyes", "nose", "mouth"};
+const std::vector<std::string>& PaperRegionOrder() {
+  static const std::vector<std::string> names = {"eyebrows", "eyes", "nose", "mouth", "jaw"};
   return names;
+}
+
+std::string RegionNameProblem(const std::string& name) {
+  if (name == "all") return "'all' is the pool of every landmark, not a region";
+  // Metric names are "<region>.<statistic>" beside these groups' own.
+  for (const char* group : {"lip_closure", "geometry", "frames"})
+    if (name == group) return "'" + name + "' names a group of metrics, not a region";
+  const bool ok_length = !name.empty() && name.size() <= static_cast<size_t>(kMaxRegionNameLength);
+  bool ok_chars = ok_length && name[0] >= 'a' && name[0] <= 'z';
+  for (char c : name)
+    ok_chars = ok_chars && ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_');
+  if (!ok_chars)
+    return "a region name is [a-z][a-z0-9_]*, 1 to " + std::to_string(kMaxRegionNameLength) +
+           " characters";
+  return "";
 }
 
 std::vector<int> LandmarkScheme::Indices(const std::string& region) const {
@@ -78,7 +154,8 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
     throw InputError(source + ": landmarks: missing or not an array");
   const json& lms = j["landmarks"];
   if (lms.empty()) throw InputError(source + ": landmarks: empty, a scheme needs at least one");
-  std::map<std::string, int> seen, names;
+  std::map<std::string, int> names;
+  std::vector<std::string> used;  // regions in order of first appearance
   for (size_t i = 0; i < lms.size(); ++i) {
     const json& e = lms[i];
     const std::string f = "landmarks[" + std::to_string(i) + "]";
@@ -90,43 +167,74 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
       throw InputError(source + ": " + f + ".index = " + e["index"].dump() + ": must equal " +
                        std::to_string(i));
     const std::string region = e["region"].get<std::string>();
-    if (!IsRegion(region))
-      throw InputError(source + ": " + f + ".region = '" + region +
-                       "': only the regions jaw, eyebrows, eyes, nose, mouth are supported");
+    if (const std::string why = RegionNameProblem(region); !why.empty())
+      throw InputError(source + ": " + f + ".region = '" + region + "': " + why);
+    if (!Contains(used, region)) {
+      if (static_cast<int>(used.size()) == kMaxSchemeRegions)
+        throw InputError(source + ": " + f + ".region = '" + region + "': more than " +
+                         std::to_string(kMaxSchemeRegions) + " regions");
+      used.push_back(region);
+    }
     const std::string name = e["name"].get<std::string>();
     if (name.empty()) throw InputError(source + ": " + f + ".name: empty");
     if (const auto it = names.find(name); it != names.end())
       throw InputError(source + ": " + f + ".name = '" + name + "': also landmarks[" +
                        std::to_string(it->second) + "]");
     names[name] = static_cast<int>(i);
-    ++seen[region];
     s.landmark_names.push_back(name);
     s.landmark_regions.push_back(region);
   }
-  for (const std::string& region : SchemeRegionNames())
-    if (seen[region] == 0)
-      throw InputError(source + ": landmarks: region " + region +
-                       " has no landmarks (every region is reported: jaw, eyebrows, eyes, nose, "
-                       "mouth each need at least one)");
+  s.regions =
+      j.contains("regions") ? ParseRegions(j["regions"], s, used, source) : DefaultOrder(used);
   const int count = s.size();
+  std::vector<int> in_pair(count, 0);
   if (j.contains("innerLipPairs")) {
     if (!j["innerLipPairs"].is_array())
       throw InputError(source + ": innerLipPairs = " + j["innerLipPairs"].dump() +
                        ": expected an array of [upper, lower] pairs");
-    std::vector<int> in_pair(count, 0);
     for (size_t k = 0; k < j["innerLipPairs"].size(); ++k) {
       const std::string f = "innerLipPairs[" + std::to_string(k) + "]";
       auto p = ParsePair(j["innerLipPairs"][k], source, f, count);
-      if (s.landmark_regions[p.first] != "mouth" || s.landmark_regions[p.second] != "mouth")
-        throw InputError(source + ": " + f + " = " + j["innerLipPairs"][k].dump() +
-                         ": both landmarks must be in the mouth region");
       if (in_pair[p.first]++ || in_pair[p.second]++)
         throw InputError(source + ": " + f + " = " + j["innerLipPairs"][k].dump() +
                          ": a landmark appears in two inner-lip pairs");
       s.inner_lip_pairs.push_back(p);
     }
   }
-  std::vector<int> used(count, 0);
+  const bool nose = Contains(used, "nose");
+  if (j.contains("openingReference")) {
+    const json& r = j["openingReference"];
+    if (nose)
+      throw InputError(source + ": openingReference = " + r.dump() +
+                       ": the scheme has a nose region, which orients the lips' opening; drop "
+                       "openingReference or rename the region");
+    if (!r.is_array() || r.empty())
+      throw InputError(source + ": openingReference = " + r.dump() +
+                       ": expected a non-empty array of landmark names");
+    for (size_t k = 0; k < r.size(); ++k) {
+      const std::string f = "openingReference[" + std::to_string(k) + "]";
+      const auto it = r[k].is_string() ? names.find(r[k].get<std::string>()) : names.end();
+      if (it == names.end())
+        throw InputError(source + ": " + f + " = " + r[k].dump() +
+                         ": not the name of a landmark of the scheme");
+      const int i = it->second;
+      if (std::find(s.opening_reference.begin(), s.opening_reference.end(), i) !=
+          s.opening_reference.end())
+        throw InputError(source + ": " + f + " = " + r[k].dump() + ": listed twice");
+      if (in_pair[i])
+        throw InputError(source + ": " + f + " = " + r[k].dump() +
+                         ": an inner-lip landmark cannot orient the lips' opening");
+      s.opening_reference.push_back(i);
+    }
+  } else if (nose) {
+    s.opening_reference = s.Indices("nose");
+  } else if (!s.inner_lip_pairs.empty()) {
+    throw InputError(source +
+                     ": openingReference = missing: the scheme has inner-lip pairs but "
+                     "no nose region to orient the lips' opening; add \"openingReference\": "
+                     "[landmark names above the mouth]");
+  }
+  std::vector<int> used_in_mirror(count, 0);
   if (j.contains("mirrorPairs")) {
     if (!j["mirrorPairs"].is_array()) throw InputError(source + ": mirrorPairs: not an array");
     for (size_t k = 0; k < j["mirrorPairs"].size(); ++k) {
@@ -135,7 +243,7 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
       if (s.landmark_regions[p.first] != s.landmark_regions[p.second])
         throw InputError(source + ": " + f + ": landmarks in different regions (" +
                          s.landmark_regions[p.first] + ", " + s.landmark_regions[p.second] + ")");
-      if (used[p.first]++ || used[p.second]++)
+      if (used_in_mirror[p.first]++ || used_in_mirror[p.second]++)
         throw InputError(source + ": " + f + ": a landmark appears in two mirror pairs");
       s.mirror_pairs.push_back(p);
     }
@@ -147,9 +255,9 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
                        ": expected an object of region -> weight");
     for (auto it = w.begin(); it != w.end(); ++it) {
       const std::string f = "regionWeights." + it.key();
-      if (!IsRegion(it.key()))
-        throw InputError(source + ": " + f +
-                         ": only the regions jaw, eyebrows, eyes, nose, mouth are supported");
+      if (!Contains(s.regions, it.key()))
+        throw InputError(source + ": " + f + ": not a region of the scheme (" + Join(s.regions) +
+                         ")");
       if (!it.value().is_number() || !std::isfinite(it.value().get<double>()) ||
           it.value().get<double>() <= 0)
         throw InputError(source + ": " + f + " = " + it.value().dump() +

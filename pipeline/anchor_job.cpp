@@ -98,6 +98,8 @@ AnchorJobResult RunAnchorJob(const AnchorJobOptions& o) {
     const LandmarkScheme ship = LoadLandmarkScheme(ShippedSchemePath(sl.scheme.name));
     shipped = ship.landmark_names == sl.scheme.landmark_names &&
               ship.landmark_regions == sl.scheme.landmark_regions &&
+              ship.regions == sl.scheme.regions &&
+              ship.opening_reference == sl.scheme.opening_reference &&
               ship.inner_lip_pairs == sl.scheme.inner_lip_pairs &&
               ship.mirror_pairs == sl.scheme.mirror_pairs;
   } catch (const Error&) {

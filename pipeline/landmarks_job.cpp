@@ -44,7 +44,7 @@ std::string DefaultLandmarkModelPath() { return AssetDir() + "/landmarks/kazemi1
 
 std::vector<PartModel> InstalledPartModels(const std::string& model, const LandmarkScheme& scheme) {
   std::vector<PartModel> parts;
-  for (const std::string& region : SchemeRegionNames()) {
+  for (const std::string& region : scheme.regions) {
     const std::string path = model + "." + region + ".dat";
     if (fs::exists(path)) parts.push_back(PartModel{path, scheme.Indices(region)});
   }

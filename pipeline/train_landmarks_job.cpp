@@ -164,10 +164,12 @@ std::string TrainLandmarksOptions::Validate() const {
   if (std::string p = set.Validate(); !p.empty()) return p;
   if (std::string p = train.Validate(); !p.empty()) return p;
   if (std::string p = face.Validate(); !p.empty()) return p;
-  for (const std::string& r : part_regions) {
-    const auto& names = SchemeRegionNames();
-    if (std::find(names.begin(), names.end(), r) == names.end())
-      return "part region '" + r + "': not one of jaw, eyebrows, eyes, nose, mouth";
+  for (size_t i = 0; i < part_regions.size(); ++i) {
+    if (const std::string why = RegionNameProblem(part_regions[i]); !why.empty())
+      return "--parts = '" + part_regions[i] + "': " + why;
+    for (size_t k = 0; k < i; ++k)
+      if (part_regions[k] == part_regions[i])
+        return "--parts = '" + part_regions[i] + "': given twice";
   }
   if (shape_modes < 1 || shape_modes > 100)
     return "shape_modes = " + std::to_string(shape_modes) + ": must be in [1, 100]";
@@ -244,6 +246,15 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
                            " landmarks, renders " + std::to_string(r.points));
         mirror_map = scheme.MirrorMap();
         for (const std::string& region : o.part_regions) {
+          if (std::find(scheme.regions.begin(), scheme.regions.end(), region) ==
+              scheme.regions.end()) {
+            std::string regions;
+            for (const std::string& r : scheme.regions)
+              regions += (regions.empty() ? "" : ", ") + r;
+            throw UsageError("--parts = '" + region + "': scheme " + scheme.name +
+                             " has no such region (its regions: " + regions +
+                             "; pass --parts with one of them)");
+          }
           part_indices.push_back(scheme.Indices(region));
           part_trainers.push_back(std::make_unique<KazemiTrainer>(
               o.train, static_cast<int>(part_indices.back().size())));

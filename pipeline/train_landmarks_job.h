@@ -97,7 +97,9 @@ struct TrainLandmarksOptions {
   // pairs swapped (the face finder runs again on the mirrored image).
   bool mirror = true;
   // Second-stage part models (landmarks/detector.h PartModel), one per region
-  // named here, written to out + "." + region + ".dat". Their training boxes
+  // named here (each a region of the avatars' scheme; the default "mouth"
+  // needs a scheme with one), written to out + "." + region + ".dat". Their
+  // training boxes
   // are PartBox of the oracle points, jittered (shift +-4%, size +-6%) to
   // cover the first stage's errors.
   std::vector<std::string> part_regions = {"mouth"};
