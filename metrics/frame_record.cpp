@@ -43,10 +43,51 @@ double SquaredDistance(const LandmarkFrame& a, int i, const LandmarkFrame& b, in
 
 }  // namespace
 
-const std::array<std::string, kMetricRegionCount>& MetricRegionNames() {
-  static const std::array<std::string, kMetricRegionCount> names = {"eyebrows", "eyes", "nose",
-                                                                    "mouth",    "jaw",  "all"};
+const std::vector<std::string>& PaperRegionNames() {
+  static const std::vector<std::string> names = {"eyebrows", "eyes", "nose", "mouth", "jaw"};
   return names;
+}
+
+const std::vector<std::string>& PaperRegionsWithAll() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = PaperRegionNames();
+    n.push_back(kAllRegion);
+    return n;
+  }();
+  return names;
+}
+
+std::string RegionListProblem(const std::vector<std::string>& names) {
+  if (names.empty() || names.back() != kAllRegion)
+    return "the last region must be '" + std::string(kAllRegion) + "'";
+  if (names.size() > 33) return std::to_string(names.size()) + " regions: at most 32 and 'all'";
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (names[i].empty() || names[i].size() > 32)
+      return "region " + std::to_string(i) + " = '" + names[i] + "': 1 to 32 characters";
+    for (size_t j = 0; j < i; ++j)
+      if (names[j] == names[i]) return "region '" + names[i] + "' twice";
+  }
+  return "";
+}
+
+std::string RegionListText(const std::vector<std::string>& names) {
+  std::string out = "[";
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+  return out + "]";
+}
+
+int LandmarkRegions::Find(const std::string& name) const {
+  for (int r = 0; r < size(); ++r)
+    if (names[r] == name) return r;
+  return -1;
+}
+
+void FrameRecord::ResizeRegions(int r) {
+  const size_t n = static_cast<size_t>(r);
+  sq_px2.assign(n, 0.0);
+  dist_px.assign(n, 0.0);
+  count.assign(n, 0);
+  excluded.assign(n, 0);
 }
 
 float LipGap(const LandmarkRegions& regions, const LandmarkFrame& frame) {
@@ -96,7 +137,15 @@ void ScoreLandmarkFrame(const LandmarkRegions& regions, const LandmarkFrame& gt,
                         " px: must be finite and >= 0");
   CheckFrame(gt, "gt");
   CheckFrame(pred, "pred");
-  for (int r = 0; r < kMetricRegionCount; ++r) {
+  const int regions_count = regions.size();
+  if (static_cast<int>(regions.indices.size()) != regions_count)
+    throw InternalError("landmark regions: " + std::to_string(regions_count) + " names, " +
+                        std::to_string(regions.indices.size()) + " index lists");
+  const size_t n = static_cast<size_t>(regions_count);
+  if (record->sq_px2.size() != n || record->dist_px.size() != n || record->count.size() != n ||
+      record->excluded.size() != n)
+    record->ResizeRegions(regions_count);
+  for (int r = 0; r < regions_count; ++r) {
     const std::vector<int>& indices = regions.indices[r];
     double sq = 0, dist = 0;
     int32_t count = 0;

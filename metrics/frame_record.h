@@ -3,7 +3,6 @@
 // (metrics/results_io.h).
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -11,22 +10,38 @@
 
 namespace ae {
 
-// The regions of the paper's Table 1 (section 4) plus our jaw contour, then
-// "all" (every landmark), in this order everywhere: arrays, JSON, tables.
-constexpr int kMetricRegionCount = 6;
-enum MetricRegion : int { kEyebrows = 0, kEyes, kNose, kMouth, kJaw, kAll };
-const std::array<std::string, kMetricRegionCount>& MetricRegionNames();
+// The regions of the paper's Table 1 (section 4) plus our jaw contour, in
+// report order: eyebrows, eyes, nose, mouth, jaw. Results that record no
+// region list (every results file of the shipped schemes, and files written
+// before region lists existed) have these, then "all".
+const std::vector<std::string>& PaperRegionNames();
+// The pool of every landmark: the last region of every LandmarkRegions.
+constexpr const char* kAllRegion = "all";
+// PaperRegionNames(), then "all": the region list of results that record none.
+const std::vector<std::string>& PaperRegionsWithAll();
+// "" when `names` is a metric region list (at most 33 names, each non-empty
+// and at most 32 characters, unique, "all" once and last), else what is wrong
+// (one clause naming the value).
+std::string RegionListProblem(const std::vector<std::string>& names);
+// A region list for messages: "[eyebrows, eyes, nose, mouth, jaw, all]".
+std::string RegionListText(const std::vector<std::string>& names);
 
-// Landmark indices per metric region (kAll = every landmark), the (upper,
-// lower) inner-lip pairs lip closure is measured on, and the landmarks above
-// the mouth (the nose, in our schemes) that orient the mouth's opening
-// direction (LipGap). Built by the caller from the landmark scheme, so
-// metrics/ does not depend on landmarks/.
+// The metric regions of a landmark scheme: names in report order with "all"
+// (every landmark) last, each with its landmark indices; the (upper, lower)
+// inner-lip pairs lip closure is measured on, and the landmarks above the
+// mouth (the nose, in our schemes) that orient the mouth's opening direction
+// (LipGap). Built by the caller from the landmark scheme, so metrics/ does
+// not depend on landmarks/.
 struct LandmarkRegions {
   int points = 0;
-  std::array<std::vector<int>, kMetricRegionCount> indices;
+  std::vector<std::string> names;         // R entries, names.back() == kAllRegion
+  std::vector<std::vector<int>> indices;  // R entries, parallel to `names`
   std::vector<std::pair<int, int>> inner_lip_pairs;
   std::vector<int> opening_reference;
+
+  int size() const { return static_cast<int>(names.size()); }
+  // The index of region `name` in `names`, or -1.
+  int Find(const std::string& name) const;
 };
 
 // One frame's landmarks as the detector or oracle reported them: `points`
@@ -40,14 +55,16 @@ struct LandmarkFrame {
 };
 
 struct FrameRecord {
-  // Landmark error between the prediction's and the GT's render, per region,
-  // over the region's landmarks visible (and found) in both frames: sum of
-  // squared distances (px^2), sum of distances (px), their count; `excluded`
-  // counts the region's other landmarks.
-  std::array<double, kMetricRegionCount> sq_px2{};
-  std::array<double, kMetricRegionCount> dist_px{};
-  std::array<int32_t, kMetricRegionCount> count{};
-  std::array<int32_t, kMetricRegionCount> excluded{};
+  // Landmark error between the prediction's and the GT's render, per region
+  // (R entries each, parallel to LandmarkRegions::names), over the region's
+  // landmarks visible (and found) in both frames: sum of squared distances
+  // (px^2), sum of distances (px), their count; `excluded` counts the
+  // region's other landmarks.
+  std::vector<double> sq_px2, dist_px;
+  std::vector<int32_t> count, excluded;
+  int regions() const { return static_cast<int>(sq_px2.size()); }
+  // Sizes the four per-region vectors to `r` entries, zeroed.
+  void ResizeRegions(int r);
 
   uint8_t gt_found = 0, pred_found = 0;
   // Lip closure (section 4): every inner-lip pair opened by no more than the
@@ -66,12 +83,14 @@ struct FrameRecord {
   double lve_max_sq_mm2 = 0, lve_max_mm = 0, lve_centred_max_mm = 0, mve_mm = 0;
 };
 
-// Fills the landmark fields of `record` (sq_px2 .. excluded, found flags,
-// closure with `closure_threshold_px`, lip gaps), overwriting them. A
-// landmark counts when both frames were found, it is visible in both and all
-// four coordinates are finite. Positions in pixels; computed in double.
-// Throws ae::Error(kInternal) on an index outside [0, regions.points) or a
-// negative or non-finite threshold.
+// Fills the landmark fields of `record` (sq_px2 .. excluded, sized to
+// regions.size(), found flags, closure with `closure_threshold_px`, lip
+// gaps), overwriting them; a record already of that size is not
+// reallocated. A landmark counts when both frames were found, it is visible
+// in both and all four coordinates are finite. Positions in pixels; computed
+// in double. Throws ae::Error(kInternal) on an index outside [0,
+// regions.points), names and indices of different sizes, or a negative or
+// non-finite threshold.
 void ScoreLandmarkFrame(const LandmarkRegions& regions, const LandmarkFrame& gt,
                         const LandmarkFrame& pred, double closure_threshold_px,
                         FrameRecord* record);

@@ -56,14 +56,14 @@ double Std(const ExactSum& s1, const ExactSum& s2, long n) {
 
 // The upper-face split height (metres, neutral y): the midpoint between the
 // mean y of the "eyes" anchors and the lowest "nose" anchor.
-double UpperFaceSplitY(const Avatar& avatar) {
+double UpperFaceSplitY(const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors) {
   const std::string name = AvatarName(avatar);
   const size_t triangle_count = avatar.indices.size() / 3;
   double eyes_y = 0;
   int eyes = 0;
   double nose_low_y = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < avatar.landmarks.size(); ++i) {
-    const LandmarkAnchor& anchor = avatar.landmarks[i];
+  for (size_t i = 0; i < anchors.size(); ++i) {
+    const LandmarkAnchor& anchor = anchors[i];
     if (anchor.region != "eyes" && anchor.region != "nose") continue;
     if (anchor.triangle >= triangle_count)
       throw InputError(name + ": landmark " + std::to_string(i) + ": triangle " +
@@ -79,14 +79,15 @@ double UpperFaceSplitY(const Avatar& avatar) {
   }
   if (eyes == 0 || !std::isfinite(nose_low_y))
     throw InputError(name + ": landmark anchors: need \"eyes\" and \"nose\" anchors to select " +
-                     "the upper face");
+                     "the upper face (or give --vertex-sets FILE with \"upper_face\")");
   return 0.5 * (eyes_y / eyes + nose_low_y);
 }
 
 // Face vertices other than lips above the split: the upper face.
-std::vector<uint32_t> UpperFace(const Avatar& avatar, const std::vector<uint32_t>& face,
+std::vector<uint32_t> UpperFace(const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors,
+                                const std::vector<uint32_t>& face,
                                 const std::vector<uint32_t>& lips) {
-  const double split_y = UpperFaceSplitY(avatar);
+  const double split_y = UpperFaceSplitY(avatar, anchors);
   std::vector<uint32_t> out;
   for (uint32_t v : face)
     if (!std::binary_search(lips.begin(), lips.end(), v) &&
@@ -181,9 +182,52 @@ std::vector<uint32_t> IndexArray(const nlohmann::json& j, const std::string& sou
   return out;
 }
 
+// The number of anchors per region.
+std::map<std::string, int> RegionCounts(const std::vector<LandmarkAnchor>& anchors) {
+  std::map<std::string, int> n;
+  for (const LandmarkAnchor& a : anchors) ++n[a.region];
+  return n;
+}
+
+// The anchors the vertex-set rules read: the avatar's when they have at
+// least `need` anchors in each of `regions`, else `own` (the glTF's own
+// anchors) when those have, else the avatar's (and the rule's error).
+const std::vector<LandmarkAnchor>& RuleAnchors(const Avatar& avatar,
+                                               const std::vector<LandmarkAnchor>& own,
+                                               const std::vector<std::string>& regions, int need) {
+  const auto enough = [&](const std::vector<LandmarkAnchor>& anchors) {
+    std::map<std::string, int> n = RegionCounts(anchors);
+    for (const std::string& r : regions)
+      if (n[r] < (r == "nose" ? 1 : need)) return false;
+    return true;
+  };
+  if (enough(avatar.landmarks) || !enough(own)) return avatar.landmarks;
+  return own;
+}
+
+GeometryRegions SelectFrom(const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors);
+GeometryRegions DeriveFrom(const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors);
+GeometryRegions ParseFrom(const std::string& json_text, const std::string& source,
+                          const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors);
+
 }  // namespace
 
 GeometryRegions SelectGeometryRegions(const Avatar& avatar) {
+  return SelectFrom(avatar, avatar.landmarks);
+}
+
+GeometryRegions DeriveGeometryRegions(const Avatar& avatar) {
+  return DeriveFrom(avatar, avatar.landmarks);
+}
+
+GeometryRegions ParseVertexSets(const std::string& json_text, const std::string& source,
+                                const Avatar& avatar) {
+  return ParseFrom(json_text, source, avatar, avatar.landmarks);
+}
+
+namespace {
+
+GeometryRegions SelectFrom(const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors) {
   const std::string name = AvatarName(avatar);
   const size_t vertex_count = avatar.positions.size();
   const size_t triangle_count = avatar.indices.size() / 3;
@@ -220,17 +264,17 @@ GeometryRegions SelectGeometryRegions(const Avatar& avatar) {
   }
   if (regions.lips.empty())
     throw InputError(name + ": no vertex has the material \"lips\": cannot measure lip errors");
-  regions.upper_face = UpperFace(avatar, regions.face, regions.lips);
+  regions.upper_face = UpperFace(avatar, anchors, regions.face, regions.lips);
   return regions;
 }
 
-GeometryRegions DeriveGeometryRegions(const Avatar& avatar) {
+GeometryRegions DeriveFrom(const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors) {
   const std::string name = AvatarName(avatar);
   const View view(avatar);
   const size_t triangle_count = avatar.indices.size() / 3;
   std::map<std::string, std::vector<ViewPoint>> by_region;
-  for (size_t i = 0; i < avatar.landmarks.size(); ++i) {
-    const LandmarkAnchor& a = avatar.landmarks[i];
+  for (size_t i = 0; i < anchors.size(); ++i) {
+    const LandmarkAnchor& a = anchors[i];
     if (a.triangle >= triangle_count)
       throw InputError(name + ": landmark " + std::to_string(i) + ": triangle " +
                        std::to_string(a.triangle) + " outside [0, " +
@@ -275,12 +319,12 @@ GeometryRegions DeriveGeometryRegions(const Avatar& avatar) {
   if (regions.face.empty())
     throw InputError(name + ": no vertex lies inside the jaw and brow anchors' contour " +
                      "(give --vertex-sets FILE)");
-  regions.upper_face = UpperFace(avatar, regions.face, regions.lips);
+  regions.upper_face = UpperFace(avatar, anchors, regions.face, regions.lips);
   return regions;
 }
 
-GeometryRegions ParseVertexSets(const std::string& json_text, const std::string& source,
-                                const Avatar& avatar) {
+GeometryRegions ParseFrom(const std::string& json_text, const std::string& source,
+                          const Avatar& avatar, const std::vector<LandmarkAnchor>& anchors) {
   using nlohmann::json;
   json j;
   try {
@@ -304,12 +348,16 @@ GeometryRegions ParseVertexSets(const std::string& json_text, const std::string&
   if (j.contains("upper_face"))
     regions.upper_face = IndexArray(j["upper_face"], source, "upper_face", n);
   else
-    regions.upper_face = UpperFace(avatar, regions.face, regions.lips);
+    regions.upper_face = UpperFace(avatar, anchors, regions.face, regions.lips);
   return regions;
 }
 
+}  // namespace
+
 GeometryRegions LoadGeometryRegions(const std::string& avatar_path, const std::string& file,
-                                    const Avatar& avatar) {
+                                    const Avatar& avatar,
+                                    const std::vector<LandmarkAnchor>& own_anchors) {
+  const std::vector<LandmarkAnchor>& split = RuleAnchors(avatar, own_anchors, {"eyes", "nose"}, 1);
   namespace fs = std::filesystem;
   std::string path = file;
   if (path.empty()) {
@@ -322,11 +370,12 @@ GeometryRegions LoadGeometryRegions(const std::string& avatar_path, const std::s
     if (!f) throw IoError(path + ": cannot open the vertex sets file");
     std::stringstream ss;
     ss << f.rdbuf();
-    return ParseVertexSets(ss.str(), path, avatar);
+    return ParseFrom(ss.str(), path, avatar, split);
   }
   for (const Material& m : avatar.materials)
-    if (m.name == "lips") return SelectGeometryRegions(avatar);
-  return DeriveGeometryRegions(avatar);
+    if (m.name == "lips") return SelectFrom(avatar, split);
+  return DeriveFrom(
+      avatar, RuleAnchors(avatar, own_anchors, {"jaw", "eyebrows", "eyes", "mouth", "nose"}, 3));
 }
 
 void ScoreGeometryFrame(const GeometryRegions& regions, const std::vector<glm::vec3>& gt,

@@ -59,9 +59,14 @@ GeometryRegions ParseVertexSets(const std::string& json_text, const std::string&
 // The sets an avatar is scored with: `file` when given (kIo when missing),
 // else NAME.vertex_sets.json beside the glTF `avatar_path`, else the
 // materials when the avatar has a "lips" material, else derived from the
-// anchors.
+// anchors. The rules above read the paper's region names ("eyes", "nose",
+// ...); when avatar.landmarks (the scheme's anchors) lack the regions a rule
+// needs and `own_anchors` (the glTF's own anchors, e.g. a built-in's
+// avatar-eval-100 extras) have them, the rule reads `own_anchors`, so a
+// scheme with its own regions gets the vertex sets the avatar always had.
 GeometryRegions LoadGeometryRegions(const std::string& avatar_path, const std::string& file,
-                                    const Avatar& avatar);
+                                    const Avatar& avatar,
+                                    const std::vector<LandmarkAnchor>& own_anchors = {});
 
 // Fills the geometry fields of `record` from one frame's GT and predicted
 // vertex positions (metres, Avatar::positions order), in double:

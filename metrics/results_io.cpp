@@ -60,6 +60,9 @@ json SettingsJson(const ScoreSettings& s) {
   o["lip_closure"] = s.summary.closure_measured
                          ? std::string("measured")
                          : "not measured: scheme " + s.scheme + " has no inner-lip pairs";
+  // The paper's regions are implied (files written before region lists were).
+  if (s.summary.regions != PaperRegionsWithAll())
+    o["regions"] = std::vector<std::string>(s.summary.regions.begin(), s.summary.regions.end() - 1);
   if (!s.vertex_sets.empty()) o["vertex_sets"] = s.vertex_sets;
   if (!s.landmark_anchors.empty()) o["landmark_anchors"] = s.landmark_anchors;
   if (!s.anchors_file.empty()) o["anchors_file"] = s.anchors_file;
@@ -201,6 +204,13 @@ ScoreSettings ParseSettings(const Reader& r, const json& o) {
   s.summary.event_tolerance_frames = r.Integer(o, "event_tolerance_frames", w);
   if (o.contains("lip_closure"))
     s.summary.closure_measured = r.String(o, "lip_closure", w) == "measured";
+  if (o.contains("regions")) {
+    s.summary.regions = StringList(r, o, "regions", w);
+    s.summary.regions.push_back(kAllRegion);
+    if (const std::string p = RegionListProblem(s.summary.regions); !p.empty())
+      throw InputError(r.file() + ": settings.regions = " + o.at("regions").dump() + ": " + p +
+                       " (\"all\" is implied, last)");
+  }
   if (o.contains("vertex_sets")) s.vertex_sets = r.String(o, "vertex_sets", w);
   if (o.contains("landmark_anchors")) s.landmark_anchors = r.String(o, "landmark_anchors", w);
   if (o.contains("anchors_file")) s.anchors_file = r.String(o, "anchors_file", w);
@@ -243,16 +253,21 @@ void CheckShape(const std::string& path, const std::vector<size_t>& shape,
   throw InputError(path + ": shape " + str(shape) + ", expected " + str(expected));
 }
 
-void WriteSequenceArrays(const SequenceScore& s,
+void WriteSequenceArrays(const SequenceScore& s, size_t r,
                          const std::function<std::string(const std::string&)>& path_of) {
   const size_t t = s.frames.size();
-  constexpr size_t r = kMetricRegionCount;
   std::vector<double> sq(t * r), dist(t * r), geo(t * 4);
   std::vector<int64_t> counts(t * 2 * r);
   std::vector<unsigned char> closure(t * 4);
   std::vector<float> gap(t * 2);
   for (size_t f = 0; f < t; ++f) {
     const FrameRecord& fr = s.frames[f];
+    if (static_cast<size_t>(fr.regions()) != r || fr.dist_px.size() != r || fr.count.size() != r ||
+        fr.excluded.size() != r)
+      throw InternalError("WriteResults: sequence '" + s.id + "' frame " +
+                          std::to_string(s.begin + static_cast<long>(f)) + ": " +
+                          std::to_string(fr.regions()) + " regions, settings list " +
+                          std::to_string(r));
     for (size_t k = 0; k < r; ++k) {
       sq[f * r + k] = fr.sq_px2[k];
       dist[f * r + k] = fr.dist_px[k];
@@ -287,9 +302,8 @@ void WriteSequenceArrays(const SequenceScore& s,
   WriteNpyI64(path_of(ArrayName(s.id, "upper_face_moments")), {verts.size(), 4, 2}, moments.data());
 }
 
-void ReadSequenceArrays(const std::string& dir, SequenceScore* s) {
+void ReadSequenceArrays(const std::string& dir, size_t r, SequenceScore* s) {
   const size_t t = static_cast<size_t>(s->end - s->begin);
-  constexpr size_t r = kMetricRegionCount;
   std::vector<size_t> shape;
   auto path = [&](const char* what) { return (fs::path(dir) / ArrayName(s->id, what)).string(); };
   const std::vector<double> sq = ReadNpyF64(path("landmark_sq_px2"), &shape);
@@ -312,6 +326,7 @@ void ReadSequenceArrays(const std::string& dir, SequenceScore* s) {
   s->frames.assign(t, FrameRecord{});
   for (size_t f = 0; f < t; ++f) {
     FrameRecord& fr = s->frames[f];
+    fr.ResizeRegions(static_cast<int>(r));
     for (size_t k = 0; k < r; ++k) {
       fr.sq_px2[k] = sq[f * r + k];
       fr.dist_px[k] = dist[f * r + k];
@@ -412,7 +427,7 @@ void WriteResults(const Results& results, const std::string& tool_version,
   for (const SequenceScore& s : results.sequences) {
     if (!ids.insert(s.id).second)
       throw InternalError("WriteResults: sequence id '" + s.id + "' twice (merge shards first)");
-    WriteSequenceArrays(s, path_of);
+    WriteSequenceArrays(s, results.settings.summary.regions.size(), path_of);
   }
   WriteFileAtomic(path_of("results.json"), ResultsJson(results, tool_version));
 }
@@ -464,7 +479,7 @@ Results ReadResults(const std::string& results_json) {
                        ": expected [begin, end] with 0 <= begin <= end");
     s.begin = fr[0].get<long>();
     s.end = fr[1].get<long>();
-    ReadSequenceArrays(dir.empty() ? "." : dir, &s);
+    ReadSequenceArrays(dir.empty() ? "." : dir, out.settings.summary.regions.size(), &s);
     out.sequences.push_back(std::move(s));
     out.sources.push_back(src);
   }
@@ -483,6 +498,11 @@ Results MergeResults(const std::vector<Results>& parts) {
     if (r.model != out.model)
       throw InputError("merge: part " + std::to_string(p + 1) + ": model '" + r.model +
                        "' differs from part 1's '" + out.model + "'");
+    if (r.settings.summary.regions != out.settings.summary.regions)
+      throw InputError("merge: part " + std::to_string(p + 1) + ": regions " +
+                       RegionListText(r.settings.summary.regions) + " differ from part 1's " +
+                       RegionListText(out.settings.summary.regions) +
+                       " (results of one region list merge)");
     if (std::string d = SettingsDifference(out.settings, r.settings); !d.empty())
       throw InputError("merge: part " + std::to_string(p + 1) + ": " + d + " (part 1)");
     for (size_t i = 0; i < r.sequences.size(); ++i) {

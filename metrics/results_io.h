@@ -4,19 +4,22 @@
 //
 // Layout of a results folder DIR:
 //   DIR/results.json                      schema "avatar-eval/results", version 1
-//   DIR/<id>.landmark_sq_px2.npy          (T, 6) float64, per region (MetricRegionNames)
-//   DIR/<id>.landmark_dist_px.npy         (T, 6) float64
-//   DIR/<id>.landmark_counts.npy          (T, 2, 6) int64: [count, excluded] per region
+//   DIR/<id>.landmark_sq_px2.npy          (T, R) float64, per region (settings.regions + all)
+//   DIR/<id>.landmark_dist_px.npy         (T, R) float64
+//   DIR/<id>.landmark_counts.npy          (T, 2, R) int64: [count, excluded] per region
 //   DIR/<id>.closure.npy                  (T, 4) uint8: gt_found, pred_found, gt_closed,
-//   pred_closed DIR/<id>.lip_gap_px.npy               (T, 2) float32: GT, prediction (NaN =
-//   undetermined) DIR/<id>.geometry_mm.npy              (T, 4) float64: lve_max_sq_mm2, lve_max_mm,
+//                                         pred_closed
+//   DIR/<id>.lip_gap_px.npy               (T, 2) float32: GT, prediction (NaN = undetermined)
+//   DIR/<id>.geometry_mm.npy              (T, 4) float64: lve_max_sq_mm2, lve_max_mm,
 //                                         lve_centred_max_mm, mve_mm
 //   DIR/<id>.upper_face_vertices.npy      (V,) int64
 //   DIR/<id>.upper_face_moments.npy       (V, 4, 2) int64: ExactSum halves (high, low) of
 //                                         sum d_gt, sum d_gt^2, sum d_pred, sum d_pred^2
-// for every sequence id; T = the sequence's scored frames. The per-frame
-// values are stored exactly, so `merge` reproduces what scoring the whole
-// would have written, bit for bit.
+// for every sequence id; T = the sequence's scored frames, R = the number of
+// regions including "all" (settings.summary.regions: the landmark scheme's
+// regions in report order, then "all"; 6 for the paper's regions). The
+// per-frame values are stored exactly, so `merge` reproduces what scoring
+// the whole would have written, bit for bit.
 #pragma once
 
 #include <functional>
@@ -46,7 +49,9 @@ struct ScoreSettings {
   double closure_threshold_px = 2.0;
   // summary.closure_measured is written as "lip_closure": "measured" or
   // "not measured: scheme S has no inner-lip pairs" (absent in older files =
-  // measured).
+  // measured). summary.regions is written as "regions" (without the final
+  // "all") only when it is not the paper's five (PaperRegionsWithAll());
+  // absent, as in older files, it reads as them.
   SummaryOptions summary;
   // Where the LVE/MVE/FDD vertex sets came from (metrics/geometry.h
   // GeometryRegions::source): "materials", "sidecar" or "anchors"; "" = not
@@ -115,7 +120,8 @@ Results ReadResults(const std::string& results_json);
 
 // Merges results of one model: shards of a sequence are concatenated
 // (MergeAll), different sequences are pooled. Settings must agree (the error
-// names the field and both values), and so must the sources of shards.
+// names the field and both values; region lists first), and so must the
+// sources of shards.
 Results MergeResults(const std::vector<Results>& parts);
 
 }  // namespace ae

@@ -13,33 +13,46 @@ namespace ae {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kR = kMetricRegionCount;
+constexpr int kGeoCount = 4;
 
 // Per-frame channels the point estimates and the bootstrap replicates are
-// computed from. Exact sums: squared distances, distances (per region) and
-// the four per-frame geometry values; integer counts: landmarks counted (per
-// region) and the frame-level closure confusion.
-constexpr int kSqChannel = 0;
-constexpr int kDistChannel = kR;
-constexpr int kGeoChannel = 2 * kR;
-constexpr int kGeoCount = 4;
-constexpr int kSumChannels = 2 * kR + kGeoCount;
-constexpr int kCountChannel = 0;
-constexpr int kTpChannel = kR;
-constexpr int kFpChannel = kR + 1;
-constexpr int kFnChannel = kR + 2;
-constexpr int kCountChannels = kR + 3;
-
-// The statistics with intervals, in this order: per region mse, rmse, mean
-// distance; frame-level F1, precision, recall; the four geometry means.
-constexpr int kCiRegion = 0;
-constexpr int kCiClosure = 3 * kR;
-constexpr int kCiGeo = 3 * kR + 3;
-constexpr int kCiStats = 3 * kR + 3 + kGeoCount;
+// computed from, for R regions (SummaryOptions::regions). Exact sums:
+// squared distances, distances (R each) and the four per-frame geometry
+// values; integer counts: landmarks counted (R) and the frame-level closure
+// confusion (tp, fp, fn). The statistics with intervals, in this order: per
+// region mse, rmse, mean distance; frame-level F1, precision, recall; the
+// four geometry means.
+struct Channels {
+  explicit Channels(int r)
+      : regions(r),
+        sq(0),
+        dist(r),
+        geo(2 * r),
+        sums(2 * r + kGeoCount),
+        count(0),
+        tp(r),
+        fp(r + 1),
+        fn(r + 2),
+        counts(r + 3),
+        ci_region(0),
+        ci_closure(3 * r),
+        ci_geo(3 * r + 3),
+        ci_stats(3 * r + 3 + kGeoCount) {}
+  int regions;
+  int sq, dist, geo, sums;                      // ExactSum channels
+  int count, tp, fp, fn, counts;                // integer channels
+  int ci_region, ci_closure, ci_geo, ci_stats;  // statistics with intervals
+};
 
 struct Totals {
-  ExactSum sums[kSumChannels];
-  int64_t counts[kCountChannels] = {};
+  explicit Totals(const Channels& c) : sums(c.sums), counts(c.counts, 0) {}
+  void Reset() {
+    std::fill(sums.begin(), sums.end(), ExactSum());
+    std::fill(counts.begin(), counts.end(), 0);
+    frames = 0;
+  }
+  std::vector<ExactSum> sums;
+  std::vector<int64_t> counts;
   long frames = 0;
 };
 
@@ -48,8 +61,8 @@ struct Totals {
 struct Prepared {
   const SequenceScore* score = nullptr;
   long frames = 0;
-  std::vector<ExactSum> sums;   // (frames + 1) * kSumChannels
-  std::vector<int64_t> counts;  // (frames + 1) * kCountChannels
+  std::vector<ExactSum> sums;   // (frames + 1) * Channels::sums
+  std::vector<int64_t> counts;  // (frames + 1) * Channels::counts
 };
 
 std::string Text(double v) {
@@ -65,7 +78,8 @@ bool Valid(double v) { return std::isfinite(v) && v >= 0 && v < 0x1p80; }
                    " = " + Text(v) + ": must be finite, >= 0 and < 2^80");
 }
 
-Prepared Prepare(const SequenceScore& s) {
+Prepared Prepare(const SequenceScore& s, const Channels& ch,
+                 const std::vector<std::string>& names) {
   if (s.end < s.begin || static_cast<long>(s.frames.size()) != s.end - s.begin)
     throw InputError("sequence '" + s.id + "' [" + std::to_string(s.begin) + ", " +
                      std::to_string(s.end) + "): " + std::to_string(s.frames.size()) +
@@ -73,79 +87,85 @@ Prepared Prepare(const SequenceScore& s) {
   Prepared p;
   p.score = &s;
   p.frames = static_cast<long>(s.frames.size());
-  p.sums.resize(static_cast<size_t>(p.frames + 1) * kSumChannels);
-  p.counts.resize(static_cast<size_t>(p.frames + 1) * kCountChannels);
-  const std::array<std::string, kR>& names = MetricRegionNames();
+  const size_t ns = static_cast<size_t>(ch.sums), nc = static_cast<size_t>(ch.counts);
+  p.sums.resize(static_cast<size_t>(p.frames + 1) * ns);
+  p.counts.resize(static_cast<size_t>(p.frames + 1) * nc);
+  const int r_count = ch.regions;
+  std::vector<double> values(ns);
   for (long t = 0; t < p.frames; ++t) {
     const FrameRecord& f = s.frames[t];
-    const ExactSum* prev = &p.sums[t * kSumChannels];
-    ExactSum* row = &p.sums[(t + 1) * kSumChannels];
-    const int64_t* prev_count = &p.counts[t * kCountChannels];
-    int64_t* count = &p.counts[(t + 1) * kCountChannels];
-    double values[kSumChannels];
-    for (int r = 0; r < kR; ++r) {
+    if (f.regions() != r_count || f.dist_px.size() != f.sq_px2.size() ||
+        f.count.size() != f.sq_px2.size() || f.excluded.size() != f.sq_px2.size())
+      throw InputError("sequence '" + s.id + "' frame " + std::to_string(s.begin + t) + ": " +
+                       std::to_string(f.regions()) + " regions in the record, " +
+                       std::to_string(r_count) + " in the region list");
+    const ExactSum* prev = &p.sums[t * ns];
+    ExactSum* row = &p.sums[(t + 1) * ns];
+    const int64_t* prev_count = &p.counts[t * nc];
+    int64_t* count = &p.counts[(t + 1) * nc];
+    for (int r = 0; r < r_count; ++r) {
       if (!Valid(f.sq_px2[r])) BadValue(s, t, names[r] + " sq_px2", f.sq_px2[r]);
       if (!Valid(f.dist_px[r])) BadValue(s, t, names[r] + " dist_px", f.dist_px[r]);
       if (f.count[r] < 0) BadValue(s, t, names[r] + " count", f.count[r]);
       if (f.excluded[r] < 0) BadValue(s, t, names[r] + " excluded", f.excluded[r]);
-      values[kSqChannel + r] = f.sq_px2[r];
-      values[kDistChannel + r] = f.dist_px[r];
-      count[kCountChannel + r] = prev_count[kCountChannel + r] + f.count[r];
+      values[ch.sq + r] = f.sq_px2[r];
+      values[ch.dist + r] = f.dist_px[r];
+      count[ch.count + r] = prev_count[ch.count + r] + f.count[r];
     }
-    values[kGeoChannel + 0] = f.lve_max_sq_mm2;
-    values[kGeoChannel + 1] = f.lve_max_mm;
-    values[kGeoChannel + 2] = f.lve_centred_max_mm;
-    values[kGeoChannel + 3] = f.mve_mm;
+    values[ch.geo + 0] = f.lve_max_sq_mm2;
+    values[ch.geo + 1] = f.lve_max_mm;
+    values[ch.geo + 2] = f.lve_centred_max_mm;
+    values[ch.geo + 3] = f.mve_mm;
     static const char* const kGeoNames[kGeoCount] = {"lve_max_sq_mm2", "lve_max_mm",
                                                      "lve_centred_max_mm", "mve_mm"};
     for (int g = 0; g < kGeoCount; ++g)
-      if (!Valid(values[kGeoChannel + g])) BadValue(s, t, kGeoNames[g], values[kGeoChannel + g]);
-    for (int c = 0; c < kSumChannels; ++c) {
+      if (!Valid(values[ch.geo + g])) BadValue(s, t, kGeoNames[g], values[ch.geo + g]);
+    for (size_t c = 0; c < ns; ++c) {
       row[c] = prev[c];
       row[c].Add(values[c]);
     }
     const bool gt = f.gt_closed != 0, pred = f.pred_closed != 0;
-    count[kTpChannel] = prev_count[kTpChannel] + (gt && pred ? 1 : 0);
-    count[kFpChannel] = prev_count[kFpChannel] + (!gt && pred ? 1 : 0);
-    count[kFnChannel] = prev_count[kFnChannel] + (gt && !pred ? 1 : 0);
+    count[ch.tp] = prev_count[ch.tp] + (gt && pred ? 1 : 0);
+    count[ch.fp] = prev_count[ch.fp] + (!gt && pred ? 1 : 0);
+    count[ch.fn] = prev_count[ch.fn] + (gt && !pred ? 1 : 0);
   }
   return p;
 }
 
 // Adds frames [begin, end) of `p` to `t`.
 void AddRange(const Prepared& p, long begin, long end, Totals* t) {
-  const ExactSum* hi = &p.sums[end * kSumChannels];
-  const ExactSum* lo = &p.sums[begin * kSumChannels];
-  for (int c = 0; c < kSumChannels; ++c) {
+  const size_t ns = t->sums.size(), nc = t->counts.size();
+  const ExactSum* hi = &p.sums[end * ns];
+  const ExactSum* lo = &p.sums[begin * ns];
+  for (size_t c = 0; c < ns; ++c) {
     t->sums[c].Add(hi[c]);
     t->sums[c].Subtract(lo[c]);
   }
-  const int64_t* chi = &p.counts[end * kCountChannels];
-  const int64_t* clo = &p.counts[begin * kCountChannels];
-  for (int c = 0; c < kCountChannels; ++c) t->counts[c] += chi[c] - clo[c];
+  const int64_t* chi = &p.counts[end * nc];
+  const int64_t* clo = &p.counts[begin * nc];
+  for (size_t c = 0; c < nc; ++c) t->counts[c] += chi[c] - clo[c];
   t->frames += end - begin;
 }
 
 void AddAll(const Prepared& p, Totals* t) { AddRange(p, 0, p.frames, t); }
 
-void CiStats(const Totals& t, double* out) {
-  for (int r = 0; r < kR; ++r) {
-    const int64_t n = t.counts[kCountChannel + r];
-    const double mse = n > 0 ? t.sums[kSqChannel + r].value() / static_cast<double>(n) : kNaN;
-    out[kCiRegion + 3 * r + 0] = mse;
-    out[kCiRegion + 3 * r + 1] = std::sqrt(mse);
-    out[kCiRegion + 3 * r + 2] =
-        n > 0 ? t.sums[kDistChannel + r].value() / static_cast<double>(n) : kNaN;
+void CiStats(const Channels& ch, const Totals& t, double* out) {
+  for (int r = 0; r < ch.regions; ++r) {
+    const int64_t n = t.counts[ch.count + r];
+    const double mse = n > 0 ? t.sums[ch.sq + r].value() / static_cast<double>(n) : kNaN;
+    out[ch.ci_region + 3 * r + 0] = mse;
+    out[ch.ci_region + 3 * r + 1] = std::sqrt(mse);
+    out[ch.ci_region + 3 * r + 2] =
+        n > 0 ? t.sums[ch.dist + r].value() / static_cast<double>(n) : kNaN;
   }
-  const PrecisionRecall pr =
-      FromCounts(t.counts[kTpChannel], t.counts[kFpChannel], t.counts[kFnChannel]);
+  const PrecisionRecall pr = FromCounts(t.counts[ch.tp], t.counts[ch.fp], t.counts[ch.fn]);
   const bool frames = t.frames > 0;
-  out[kCiClosure + 0] = frames ? pr.f1 : kNaN;
-  out[kCiClosure + 1] = frames ? pr.precision : kNaN;
-  out[kCiClosure + 2] = frames ? pr.recall : kNaN;
+  out[ch.ci_closure + 0] = frames ? pr.f1 : kNaN;
+  out[ch.ci_closure + 1] = frames ? pr.precision : kNaN;
+  out[ch.ci_closure + 2] = frames ? pr.recall : kNaN;
   for (int g = 0; g < kGeoCount; ++g)
-    out[kCiGeo + g] =
-        t.frames > 0 ? t.sums[kGeoChannel + g].value() / static_cast<double>(t.frames) : kNaN;
+    out[ch.ci_geo + g] =
+        t.frames > 0 ? t.sums[ch.geo + g].value() / static_cast<double>(t.frames) : kNaN;
 }
 
 // splitmix64 (Steele, Lea & Flood 2014; Vigna's reference constants), with
@@ -206,23 +226,25 @@ void AddBlocks(const std::vector<Prepared>& model, const std::vector<Block>& blo
 // Replicate statistics for each model, out[m][stat * resamples + r], from
 // the same draws for every model.
 std::vector<std::vector<double>> Replicates(const std::vector<const std::vector<Prepared>*>& models,
-                                            const BootstrapOptions& options) {
+                                            const Channels& ch, const BootstrapOptions& options) {
   const int resamples = options.resamples;
   std::vector<std::vector<double>> out(
-      models.size(), std::vector<double>(static_cast<size_t>(kCiStats) * resamples));
+      models.size(), std::vector<double>(static_cast<size_t>(ch.ci_stats) * resamples));
   if (resamples == 0 || models.empty()) return out;
   std::vector<long> lengths;
   for (const Prepared& p : *models[0]) lengths.push_back(p.frames);
   SplitMix64 rng(options.seed);
   std::vector<Block> blocks;
-  double stats[kCiStats];
+  std::vector<double> stats(ch.ci_stats);
+  Totals t(ch);
   for (int r = 0; r < resamples; ++r) {
     DrawBlocks(lengths, options.block_frames, &rng, &blocks);
     for (size_t m = 0; m < models.size(); ++m) {
-      Totals t;
+      t.Reset();
       AddBlocks(*models[m], blocks, &t);
-      CiStats(t, stats);
-      for (int k = 0; k < kCiStats; ++k) out[m][static_cast<size_t>(k) * resamples + r] = stats[k];
+      CiStats(ch, t, stats.data());
+      for (int k = 0; k < ch.ci_stats; ++k)
+        out[m][static_cast<size_t>(k) * resamples + r] = stats[k];
     }
   }
   return out;
@@ -271,15 +293,19 @@ std::vector<const SequenceScore*> Canonical(const std::vector<const SequenceScor
 }
 
 struct Model {
+  explicit Model(int regions) : channels(regions) {}
+  Channels channels;
   std::vector<SequenceScore> storage;
   std::vector<const SequenceScore*> sequences;
   std::vector<Prepared> prepared;
 };
 
-void Build(const std::vector<const SequenceScore*>& sequences, Model* model) {
+void Build(const std::vector<const SequenceScore*>& sequences,
+           const std::vector<std::string>& regions, Model* model) {
   model->sequences = Canonical(sequences, &model->storage);
   model->prepared.reserve(model->sequences.size());
-  for (const SequenceScore* s : model->sequences) model->prepared.push_back(Prepare(*s));
+  for (const SequenceScore* s : model->sequences)
+    model->prepared.push_back(Prepare(*s, model->channels, regions));
 }
 
 MetricValue Value(const std::string& name, double value, const char* unit, const char* better) {
@@ -293,14 +319,15 @@ MetricValue Value(const std::string& name, double value, const char* unit, const
 
 // Every metric of Summarize without intervals, in the header's order; `ci`
 // receives, per metric, its index into the CiStats order or -1.
-std::vector<MetricValue> PointMetrics(const Model& model, long event_tolerance_frames,
-                                      std::vector<int>* ci) {
-  Totals totals;
+std::vector<MetricValue> PointMetrics(const Model& model, const std::vector<std::string>& names,
+                                      long event_tolerance_frames, std::vector<int>* ci) {
+  const Channels& ch = model.channels;
+  Totals totals(ch);
   for (const Prepared& p : model.prepared) AddAll(p, &totals);
-  double stats[kCiStats];
-  CiStats(totals, stats);
+  std::vector<double> stats(ch.ci_stats);
+  CiStats(ch, totals, stats.data());
 
-  int64_t excluded[kR] = {};
+  std::vector<int64_t> excluded(ch.regions, 0);
   long gt_missing = 0, pred_missing = 0;
   EventCounts events;
   ExactSum fdd_signed, fdd_abs;
@@ -309,7 +336,7 @@ std::vector<MetricValue> PointMetrics(const Model& model, long event_tolerance_f
     std::vector<uint8_t> gt_closed(s->frames.size()), pred_closed(s->frames.size());
     for (size_t t = 0; t < s->frames.size(); ++t) {
       const FrameRecord& f = s->frames[t];
-      for (int r = 0; r < kR; ++r) excluded[r] += f.excluded[r];
+      for (int r = 0; r < ch.regions; ++r) excluded[r] += f.excluded[r];
       if (!f.gt_found) ++gt_missing;
       if (!f.pred_found) ++pred_missing;
       gt_closed[t] = f.gt_closed != 0;
@@ -327,8 +354,7 @@ std::vector<MetricValue> PointMetrics(const Model& model, long event_tolerance_f
   }
   PrecisionRecall event_pr = FromCounts(events.tp, events.fp, events.fn);
   if (totals.frames == 0) event_pr = {kNaN, kNaN, kNaN};
-  const int64_t tp = totals.counts[kTpChannel], fp = totals.counts[kFpChannel],
-                fn = totals.counts[kFnChannel];
+  const int64_t tp = totals.counts[ch.tp], fp = totals.counts[ch.fp], fn = totals.counts[ch.fn];
 
   std::vector<MetricValue> m;
   ci->clear();
@@ -336,26 +362,26 @@ std::vector<MetricValue> PointMetrics(const Model& model, long event_tolerance_f
     m.push_back(std::move(v));
     ci->push_back(ci_index);
   };
-  const std::array<std::string, kR>& names = MetricRegionNames();
-  for (int r = 0; r < kR; ++r) {
-    const int i = kCiRegion + 3 * r;
+  for (int r = 0; r < ch.regions; ++r) {
+    const int i = ch.ci_region + 3 * r;
     add(Value(names[r] + ".mse_px2", stats[i], "px^2", "lower"), i);
     add(Value(names[r] + ".rmse_px", stats[i + 1], "px", "lower"), i + 1);
     add(Value(names[r] + ".mean_dist_px", stats[i + 2], "px", "lower"), i + 2);
     add(Value(names[r] + ".excluded", static_cast<double>(excluded[r]), "landmarks", "none"), -1);
   }
-  add(Value("lip_closure.f1", stats[kCiClosure], "1", "higher"), kCiClosure);
-  add(Value("lip_closure.precision", stats[kCiClosure + 1], "1", "higher"), kCiClosure + 1);
-  add(Value("lip_closure.recall", stats[kCiClosure + 2], "1", "higher"), kCiClosure + 2);
+  const int cc = ch.ci_closure, cg = ch.ci_geo;
+  add(Value("lip_closure.f1", stats[cc], "1", "higher"), cc);
+  add(Value("lip_closure.precision", stats[cc + 1], "1", "higher"), cc + 1);
+  add(Value("lip_closure.recall", stats[cc + 2], "1", "higher"), cc + 2);
   add(Value("lip_closure.event_f1", event_pr.f1, "1", "higher"), -1);
   add(Value("lip_closure.event_precision", event_pr.precision, "1", "higher"), -1);
   add(Value("lip_closure.event_recall", event_pr.recall, "1", "higher"), -1);
   add(Value("lip_closure.gt_closed_frames", static_cast<double>(tp + fn), "frames", "none"), -1);
   add(Value("lip_closure.pred_closed_frames", static_cast<double>(tp + fp), "frames", "none"), -1);
-  add(Value("geometry.lve_max_sq_mm2", stats[kCiGeo], "mm^2", "lower"), kCiGeo);
-  add(Value("geometry.lve_max_mm", stats[kCiGeo + 1], "mm", "lower"), kCiGeo + 1);
-  add(Value("geometry.lve_centred_max_mm", stats[kCiGeo + 2], "mm", "lower"), kCiGeo + 2);
-  add(Value("geometry.mve_mm", stats[kCiGeo + 3], "mm", "lower"), kCiGeo + 3);
+  add(Value("geometry.lve_max_sq_mm2", stats[cg], "mm^2", "lower"), cg);
+  add(Value("geometry.lve_max_mm", stats[cg + 1], "mm", "lower"), cg + 1);
+  add(Value("geometry.lve_centred_max_mm", stats[cg + 2], "mm", "lower"), cg + 2);
+  add(Value("geometry.mve_mm", stats[cg + 3], "mm", "lower"), cg + 3);
   const double fdd_n = static_cast<double>(fdd_frames);
   add(Value("geometry.fdd_mm", fdd_frames > 0 ? fdd_signed.value() / fdd_n : kNaN, "mm", "zero"),
       -1);
@@ -385,19 +411,22 @@ std::string BootstrapOptions::Validate() const {
 std::string SummaryOptions::Validate() const {
   if (event_tolerance_frames < 0)
     return "event_tolerance_frames = " + std::to_string(event_tolerance_frames) + ": must be >= 0";
+  if (std::string p = RegionListProblem(regions); !p.empty()) return "regions: " + p;
   return bootstrap.Validate();
 }
 
 std::vector<MetricValue> Summarize(const std::vector<const SequenceScore*>& sequences,
                                    const SummaryOptions& options) {
   CheckOptions(options);
-  Model model;
-  Build(sequences, &model);
+  Model model(static_cast<int>(options.regions.size()));
+  Build(sequences, options.regions, &model);
   std::vector<int> ci;
-  std::vector<MetricValue> metrics = PointMetrics(model, options.event_tolerance_frames, &ci);
+  std::vector<MetricValue> metrics =
+      PointMetrics(model, options.regions, options.event_tolerance_frames, &ci);
   const int resamples = options.bootstrap.resamples;
   if (resamples > 0) {
-    const std::vector<std::vector<double>> reps = Replicates({&model.prepared}, options.bootstrap);
+    const std::vector<std::vector<double>> reps =
+        Replicates({&model.prepared}, model.channels, options.bootstrap);
     for (size_t i = 0; i < metrics.size(); ++i)
       if (ci[i] >= 0)
         Interval(&reps[0][static_cast<size_t>(ci[i]) * resamples], resamples, &metrics[i]);
@@ -415,9 +444,10 @@ std::vector<MetricValue> PairedDifference(const std::vector<const SequenceScore*
                                           const std::vector<const SequenceScore*>& b,
                                           const SummaryOptions& options) {
   CheckOptions(options);
-  Model ma, mb;
-  Build(a, &ma);
-  Build(b, &mb);
+  const int regions = static_cast<int>(options.regions.size());
+  Model ma(regions), mb(regions);
+  Build(a, options.regions, &ma);
+  Build(b, options.regions, &mb);
   if (ma.sequences.size() != mb.sequences.size())
     throw InputError("paired difference: model A has " + std::to_string(ma.sequences.size()) +
                      " sequences, model B " + std::to_string(mb.sequences.size()));
@@ -431,11 +461,14 @@ std::vector<MetricValue> PairedDifference(const std::vector<const SequenceScore*
                        std::to_string(y.end) + ")");
   }
   std::vector<int> ci_a, ci_b;
-  const std::vector<MetricValue> va = PointMetrics(ma, options.event_tolerance_frames, &ci_a);
-  const std::vector<MetricValue> vb = PointMetrics(mb, options.event_tolerance_frames, &ci_b);
+  const std::vector<MetricValue> va =
+      PointMetrics(ma, options.regions, options.event_tolerance_frames, &ci_a);
+  const std::vector<MetricValue> vb =
+      PointMetrics(mb, options.regions, options.event_tolerance_frames, &ci_b);
   const int resamples = options.bootstrap.resamples;
   std::vector<std::vector<double>> reps;
-  if (resamples > 0) reps = Replicates({&ma.prepared, &mb.prepared}, options.bootstrap);
+  if (resamples > 0)
+    reps = Replicates({&ma.prepared, &mb.prepared}, ma.channels, options.bootstrap);
 
   std::vector<MetricValue> out;
   std::vector<double> diff(resamples);

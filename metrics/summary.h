@@ -37,13 +37,17 @@ struct SummaryOptions {
   // then "not closed" by construction, which is not agreement, so every
   // lip_closure.* metric is NaN (null in results.json) without interval.
   bool closure_measured = true;
+  // The regions of the records' per-region entries (FrameRecord::sq_px2 ...;
+  // LandmarkRegions::names of the scheme scored), in report order, "all"
+  // last: they name the region metrics. Every record must have this many.
+  std::vector<std::string> regions = PaperRegionsWithAll();
   BootstrapOptions bootstrap;
   std::string Validate() const;
 };
 
 // Pools every frame of every sequence (the paper pools all test frames) and
 // returns the metrics in a fixed order:
-//   for each region R of MetricRegionNames(): R.mse_px2, R.rmse_px,
+//   for each region R of options.regions: R.mse_px2, R.rmse_px,
 //     R.mean_dist_px, R.excluded (landmarks)
 //   lip_closure.f1, .precision, .recall (frame level), .event_f1,
 //     .event_precision, .event_recall, .gt_closed_frames, .pred_closed_frames
@@ -68,8 +72,9 @@ struct SummaryOptions {
 // Sums use ExactSum, so the values do not depend on sequence or shard order.
 // Shards of one sequence id in `sequences` are merged first (MergeAll), so
 // passing shards or the merged sequence gives identical results.
-// Records must hold finite, non-negative values (< 2^80); otherwise throws
-// ae::Error(kInput) naming the sequence, the frame and the field. Invalid
+// Records must hold finite, non-negative values (< 2^80) for
+// options.regions.size() regions; otherwise throws ae::Error(kInput) naming
+// the sequence, the frame and the field. Invalid
 // options throw ae::Error(kUsage) with Validate()'s message.
 //
 // Intervals (landmark errors, frame-level closure, per-frame geometry; not

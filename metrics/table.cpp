@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "decoder/error.h"
+#include "metrics/frame_record.h"
 
 namespace ae {
 namespace {
@@ -324,6 +325,14 @@ std::string TableOptions::Validate() const {
     if (columns[i].empty())
       return "columns[" + std::to_string(i) + "] = \"\": must be a metric name";
   return "";
+}
+
+std::vector<std::string> RegionTableColumns(const std::vector<std::string>& regions) {
+  if (regions == PaperRegionsWithAll()) return TableOptions{}.columns;
+  std::vector<std::string> columns;
+  for (const std::string& r : regions) columns.push_back(r + ".mse_px2");
+  columns.push_back("lip_closure.f1");
+  return columns;
 }
 
 std::string RenderTable(const std::vector<TableRow>& rows, const TableOptions& options) {

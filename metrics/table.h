@@ -28,6 +28,14 @@ struct TableOptions {
   std::string Validate() const;
 };
 
+// The default columns for results of `regions` (SummaryOptions::regions,
+// "all" last): for the paper's regions (PaperRegionsWithAll()) the paper's
+// Table 1 (TableOptions::columns: eyebrows, eyes, nose, mouth, all MSE and
+// lip-closure F1; our jaw is left out as the paper has none); for any other
+// list R.mse_px2 of every region in order, "all" included, then
+// lip_closure.f1.
+std::vector<std::string> RegionTableColumns(const std::vector<std::string>& regions);
+
 // Header cells name the region and the unit, e.g. "mouth (px²)" in Markdown,
 // "mouth [px$^2$]" in LaTeX, "mouth.mse_px2" in CSV. A header is the metric
 // name in words: "mse" and the unit suffix dropped, "_" as spaces, acronyms

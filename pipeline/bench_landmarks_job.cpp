@@ -43,15 +43,37 @@ std::string Fmt(const char* f, double v) {
   return b;
 }
 
-const std::vector<std::string>& RegionNames() {
-  static const std::vector<std::string> names = {"jaw", "eyebrows", "eyes", "nose", "mouth", "all"};
+// The bench's columns: the paper's regions jaw first, as the bench has
+// always shown them; any other scheme's regions in its report order; "all".
+std::vector<std::string> RegionNames(const LandmarkScheme& scheme) {
+  std::vector<std::string> names =
+      scheme.regions == PaperRegionOrder()
+          ? std::vector<std::string>{"jaw", "eyebrows", "eyes", "nose", "mouth"}
+          : scheme.regions;
+  names.push_back("all");
   return names;
 }
 
-BenchVariant VariantOf(const std::string& name, const Acc& acc, double frames_found) {
+// The accuracy targets of the paper's regions (issue 4); "" for others.
+std::string Target(const std::string& region) {
+  if (region == "jaw") return "<= 3.0";
+  if (region == "eyebrows" || region == "mouth") return "<= 1.5";
+  if (region == "eyes" || region == "nose") return "<= 1.0";
+  return "";
+}
+
+// "| a | b |" from cells; an empty cell is "| |".
+std::string Row(const std::vector<std::string>& cells) {
+  std::string out;
+  for (const std::string& c : cells) out += c.empty() ? "| " : "| " + c + " ";
+  return out + "|\n";
+}
+
+BenchVariant VariantOf(const std::string& name, const Acc& acc, double frames_found,
+                       const std::vector<std::string>& regions) {
   BenchVariant b;
   b.name = name;
-  for (const auto& reg : RegionNames()) {
+  for (const auto& reg : regions) {
     const auto n_it = acc.n.find(reg);
     const double n = std::max<long>(1, n_it == acc.n.end() ? 0 : n_it->second);
     b.rmse[reg] = std::sqrt((acc.sq.count(reg) ? acc.sq.at(reg) : 0.0) / n);
@@ -115,7 +137,14 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   const ShapeModel shape_model = ReadShapeModel(model + ".shape.npy");
 
   BenchLandmarksResult res;
-  const std::vector<std::string>& names = RegionNames();
+  const std::vector<std::string> names = RegionNames(scheme);
+  const auto header = [&](std::vector<std::string> first, const std::vector<std::string>& last) {
+    first.insert(first.end(), names.begin(), names.end());
+    first.insert(first.end(), last.begin(), last.end());
+    std::string rule = "|";
+    for (size_t k = 0; k < first.size(); ++k) rule += "---|";
+    return Row(first) + rule + "\n";
+  };
   std::vector<float> det, ref;
   std::vector<uint8_t> all_visible;  // the image detector reports every point
   const long total =
@@ -198,13 +227,13 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
     bd.face_ms /= nf, bd.convert_ms /= nf, bd.fit_ms /= nf, bd.refine_ms /= nf;
     for (int v = 0; v < 2; ++v) {
       const std::string name = detector.id() + (v ? "+ceres" : "");
-      bd.variants.push_back(VariantOf(name, acc[v], bd.found));
+      bd.variants.push_back(VariantOf(name, acc[v], bd.found, names));
     }
     for (size_t a = 0; a < avatar_acc.size(); ++a) {
       std::vector<BenchVariant> per;
       for (int v = 0; v < 2; ++v)
         per.push_back(VariantOf(detector.id() + (v ? "+ceres" : ""), avatar_acc[a][v],
-                                static_cast<double>(avatar_found[a])));
+                                static_cast<double>(avatar_found[a]), names));
       bd.per_avatar.push_back(std::move(per));
     }
     res.distributions.push_back(bd);
@@ -232,18 +261,18 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
          std::to_string(bd.frames - bd.oracle_closed) + " open frames (" +
          Fmt("%.1f%%", 100.0 * bd.oracle_closed / std::max<long>(1, bd.frames)) + " closed)\n\n";
     t += "RMSE vs oracle, pixels (960x640), found frames, all landmarks of each region\n\n";
-    t += "| detector | jaw | eyebrows | eyes | nose | mouth | all | closure P | closure R | "
-         "closure F1 | ms/frame |\n";
-    t += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    t += header({"detector"}, {"closure P", "closure R", "closure F1", "ms/frame"});
     for (const auto& b : bd.variants) {
       t += "| " + b.name;
       for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
       t += " | " + Fmt("%.3f", b.closure_precision) + " | " + Fmt("%.3f", b.closure_recall) +
            " | " + Fmt("%.3f", b.closure_f1) + " | " + Fmt("%.2f", b.ms_per_frame) + " |\n";
     }
-    t += "| target | <= 3.0 | <= 1.5 | <= 1.0 | <= 1.0 | <= 1.5 | | | | >= 0.90 | <= 5 |\n\n";
-    t += "mean distance, pixels\n\n| detector | jaw | eyebrows | eyes | nose | mouth | all |\n"
-         "|---|---|---|---|---|---|---|\n";
+    std::vector<std::string> target = {"target"};
+    for (const auto& reg : names) target.push_back(Target(reg));
+    target.insert(target.end(), {"", "", ">= 0.90", "<= 5"});
+    t += Row(target) + "\n";
+    t += "mean distance, pixels\n\n" + header({"detector"}, {});
     for (const auto& b : bd.variants) {
       t += "| " + b.name;
       for (const auto& reg : names) t += " | " + Fmt("%.2f", b.mean.at(reg));
@@ -255,9 +284,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
          Fmt("%.2f", bd.refine_ms) + "\n";
   }
   t += "\n## summary: RMSE vs oracle (px) per distribution\n\n";
-  t += "| distribution | detector | jaw | eyebrows | eyes | nose | mouth | all | closure F1 | "
-       "oracle closed | face found |\n";
-  t += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  t += header({"distribution", "detector"}, {"closure F1", "oracle closed", "face found"});
   for (const BenchDistribution& bd : res.distributions) {
     for (const auto& b : bd.variants) {
       t += "| " + std::string(ExpressionDistributionName(bd.distribution)) + " | " + b.name;
@@ -269,9 +296,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   }
   if (o.set.avatars.size() > 1) {
     t += "\n## per avatar: RMSE vs oracle (px)\n\n";
-    t += "| distribution | avatar | detector | jaw | eyebrows | eyes | nose | mouth | all | "
-         "closure F1 |\n";
-    t += "|---|---|---|---|---|---|---|---|---|---|\n";
+    t += header({"distribution", "avatar", "detector"}, {"closure F1"});
     for (const BenchDistribution& bd : res.distributions)
       for (size_t a = 0; a < bd.per_avatar.size(); ++a)
         for (const auto& b : bd.per_avatar[a]) {

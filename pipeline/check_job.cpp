@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "decoder/error.h"
+#include "metrics/frame_record.h"
 
 namespace ae {
 namespace {
@@ -238,6 +239,20 @@ MetricsFile ParseMetricsFile(const std::string& text, const std::string& path) {
     file.model = root["model"].get<std::string>();
   }
 
+  file.regions = PaperRegionNames();
+  if (root.contains("settings") && root["settings"].is_object() &&
+      root["settings"].contains("regions")) {
+    const Json& r = root["settings"]["regions"];
+    file.regions.clear();
+    if (!r.is_array()) Bad(path, "settings.regions = " + Show(r), "must be an array of names");
+    for (const Json& e : r) {
+      if (!e.is_string() || e.get<std::string>().empty() || e.get<std::string>() == kAllRegion)
+        Bad(path, "settings.regions = " + Show(r),
+            "must be an array of region names (\"all\" implied)");
+      file.regions.push_back(e.get<std::string>());
+    }
+  }
+
   const Json& pooled = Member(root, "pooled", path, "");
   if (!pooled.is_object()) Bad(path, "pooled = " + Show(pooled), "must be an object");
   ParseMetrics(Member(pooled, "metrics", path, "pooled"), "", path, "pooled.metrics",
@@ -358,11 +373,36 @@ CheckResult CompareMetricsFiles(const MetricsFile& baseline, const MetricsFile& 
   CheckResult out;
   out.baseline_model = baseline.model;
   out.results_model = results.model;
+  // Regions only one file has: their metrics are not compared.
+  const auto only = [](const std::vector<std::string>& a, const std::vector<std::string>& b) {
+    std::vector<std::string> out;
+    for (const std::string& r : a)
+      if (std::find(b.begin(), b.end(), r) == b.end()) out.push_back(r);
+    return out;
+  };
+  const std::vector<std::string> only_base = only(baseline.regions, results.regions);
+  const std::vector<std::string> only_new = only(results.regions, baseline.regions);
+  const auto names = [](const std::vector<std::string>& list) {
+    std::string s;
+    for (const std::string& r : list) s += (s.empty() ? "" : ", ") + r;
+    return s.empty() ? std::string("none") : s;
+  };
+  if (!only_base.empty() || !only_new.empty())
+    out.incomparable = "regions only in the baseline: " + names(only_base) +
+                       "; only in the results: " + names(only_new) +
+                       " (metrics of the regions in both compared)";
+  const auto skipped = [&](const FileMetric& m) {
+    const std::string region = m.name.substr(0, m.name.find('.'));
+    for (const auto* list : {&only_base, &only_new})
+      if (std::find(list->begin(), list->end(), region) != list->end()) return true;
+    return false;
+  };
   std::map<std::pair<std::string, std::string>, const FileMetric*> in_new, in_base;
   for (const FileMetric& m : results.metrics) in_new[{m.scope, m.name}] = &m;
   for (const FileMetric& m : baseline.metrics) in_base[{m.scope, m.name}] = &m;
 
   for (const FileMetric& b : baseline.metrics) {
+    if (skipped(b)) continue;
     MetricComparison c;
     c.scope = b.scope;
     c.name = b.name;
@@ -421,7 +461,7 @@ CheckResult CompareMetricsFiles(const MetricsFile& baseline, const MetricsFile& 
   }
 
   for (const FileMetric& n : results.metrics) {
-    if (in_base.count({n.scope, n.name})) continue;
+    if (in_base.count({n.scope, n.name}) || skipped(n)) continue;
     MetricComparison c;
     c.scope = n.scope;
     c.name = n.name;
@@ -505,16 +545,30 @@ std::string FormatCheckReport(const CheckResult& r, const std::string& baseline_
   }
   const int compared = static_cast<int>(r.metrics.size()) - r.added;
   os << r.unchanged << " of " << compared << " compared metrics unchanged\n";
-  os << "check: " << (r.regression ? "REGRESSED" : "PASS") << ": " << r.regressed << " regressed, "
-     << r.missing << " missing, " << r.within_noise << " within noise, " << r.improved
-     << " improved, " << r.changed << " changed (informational), " << r.added << " added, "
-     << r.unchanged << " unchanged\n";
+  if (!r.incomparable.empty()) os << "check: " << r.incomparable << "\n";
+  os << "check: "
+     << (!r.incomparable.empty() ? "INCOMPARABLE"
+         : r.regression          ? "REGRESSED"
+                                 : "PASS")
+     << ": " << r.regressed << " regressed, " << r.missing << " missing, " << r.within_noise
+     << " within noise, " << r.improved << " improved, " << r.changed
+     << " changed (informational), " << r.added << " added, " << r.unchanged << " unchanged\n";
   return os.str();
 }
 
 JUnitSuite CheckJUnitSuite(const CheckResult& result) {
   JUnitSuite suite;
   suite.name = "avatar-eval check";
+  if (!result.incomparable.empty()) {
+    JUnitCase t;
+    t.classname = "pooled";
+    t.name = "regions";
+    t.failed = true;
+    t.failure_type = "incomparable";
+    t.failure_message = result.incomparable;
+    t.failure_text = "regions: " + result.incomparable + "\n";
+    suite.cases.push_back(std::move(t));
+  }
   for (const MetricComparison& c : result.metrics) {
     if (c.status == MetricStatus::kAdded) continue;  // not in the baseline: nothing to compare
     JUnitCase t;

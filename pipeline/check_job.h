@@ -34,6 +34,13 @@
 //   changed       a "better": "none" metric beyond tolerance; info
 // "better": "none" metrics never fail, not even when missing. A null baseline
 // value with a null new value is unchanged.
+//
+// Regions: a file's regions are its "settings": {"regions": [...]} (the
+// landmark scheme's; absent = eyebrows, eyes, nose, mouth, jaw), plus "all".
+// Metrics of a region both files have are compared as above; the metrics of
+// a region only one file has ("R.mse_px2", ...) are not compared, and the
+// difference makes the check incomparable (CheckResult::incomparable; the CLI
+// exits 2, like for other inputs that cannot be compared).
 #pragma once
 
 #include <optional>
@@ -72,7 +79,8 @@ struct FileMetric {
 struct MetricsFile {
   std::string path;
   std::string model;
-  std::vector<FileMetric> metrics;  // pooled, then groups, then sequences
+  std::vector<std::string> regions;  // settings.regions (without "all"); absent = the paper's five
+  std::vector<FileMetric> metrics;   // pooled, then groups, then sequences
 };
 
 // Parses a results document; `path` names it in errors. Throws
@@ -129,6 +137,10 @@ struct MetricComparison {
 
 struct CheckResult {
   std::string baseline_model, results_model;
+  // Non-empty when the files have different regions: which are only in one
+  // of them, e.g. "regions only in the baseline: eyebrows; only in the
+  // results: brow_l, brow_r".
+  std::string incomparable;
   std::vector<MetricComparison> metrics;  // baseline order, then added ones
   int unchanged = 0, improved = 0, regressed = 0, within_noise = 0, missing = 0, added = 0,
       changed = 0;
@@ -142,11 +154,12 @@ CheckResult CompareMetricsFiles(const MetricsFile& baseline, const MetricsFile& 
                                 const ToleranceSet& tolerances);
 
 // The human-readable table of what moved (unchanged metrics only counted) and
-// a last summary line "check: PASS|REGRESSED: ...".
+// a last summary line "check: PASS|REGRESSED|INCOMPARABLE: ...".
 std::string FormatCheckReport(const CheckResult& result, const std::string& baseline_path,
                               const std::string& results_path);
 
-// One testcase per compared (baseline) metric.
+// One testcase per compared (baseline) metric; with different regions also a
+// failing "regions" testcase.
 JUnitSuite CheckJUnitSuite(const CheckResult& result);
 
 // Reads the files, compares, fills `report`, writes --junit if asked. Throws

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "decoder/error.h"
+#include "metrics/frame_record.h"
 #include "metrics/results_io.h"
 #include "metrics/summary.h"
 
@@ -28,6 +29,11 @@ std::string CompareJobOptions::Validate() const {
 std::string RunCompareJob(const CompareJobOptions& o) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
   const Results ra = ReadResults(o.a), rb = ReadResults(o.b);
+  if (ra.settings.summary.regions != rb.settings.summary.regions)
+    throw InputError("compare: " + o.a + " has the regions " +
+                     RegionListText(ra.settings.summary.regions) + ", " + o.b + " has " +
+                     RegionListText(rb.settings.summary.regions) +
+                     ": a paired comparison needs one region list");
   std::vector<const SequenceScore*> sa, sb;
   for (const SequenceScore& s : ra.sequences) sa.push_back(&s);
   for (const SequenceScore& s : rb.sequences) sb.push_back(&s);

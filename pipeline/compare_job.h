@@ -15,7 +15,8 @@ struct CompareJobOptions {
 };
 
 // The comparison table as text. Throws ae::Error(kInput) when the two were
-// not scored on the same sequences, frame ranges and settings.
+// not scored on the same sequences, frame ranges and settings, or with
+// different region lists.
 std::string RunCompareJob(const CompareJobOptions& options);
 
 }  // namespace ae

@@ -13,19 +13,19 @@ namespace ae {
 LandmarkRegions MetricRegionsOf(const LandmarkScheme& scheme) {
   LandmarkRegions r;
   r.points = scheme.size();
-  const auto& names = MetricRegionNames();
-  for (int k = 0; k < kMetricRegionCount; ++k) {
-    if (k == kAll) {
-      for (int i = 0; i < scheme.size(); ++i) r.indices[k].push_back(i);
-    } else {
-      r.indices[k] = scheme.Indices(names[k]);
-      if (r.indices[k].empty())
-        throw InputError("scheme " + scheme.name + ": region '" + names[k] + "' has no landmarks");
-    }
+  for (const std::string& name : scheme.regions) {
+    r.names.push_back(name);
+    r.indices.push_back(scheme.Indices(name));
+    if (r.indices.back().empty())
+      throw InputError("scheme " + scheme.name + ": region '" + name + "' has no landmarks");
   }
+  r.names.push_back(kAllRegion);
+  r.indices.emplace_back();
+  for (int i = 0; i < scheme.size(); ++i) r.indices.back().push_back(i);
   r.inner_lip_pairs = scheme.inner_lip_pairs;
-  // The nose orients the opening direction (metrics/frame_record.h LipGap).
-  r.opening_reference = r.indices[kNose];
+  // The nose (or the scheme's openingReference) orients the opening
+  // direction (metrics/frame_record.h LipGap).
+  r.opening_reference = scheme.opening_reference;
   return r;
 }
 

@@ -18,8 +18,9 @@
 
 namespace ae {
 
-// The metric regions of a scheme (what score_job computes records over).
-// Throws ae::Error(kInput) when a region has no landmarks.
+// The metric regions of a scheme (what score_job computes records over):
+// its regions in report order, then "all". Throws ae::Error(kInput) when a
+// region has no landmarks.
 LandmarkRegions MetricRegionsOf(const LandmarkScheme& scheme);
 
 // What a detector needs, loaded once and shared read-only.

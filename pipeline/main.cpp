@@ -342,7 +342,8 @@ int main(int argc, char** argv) {
   table_cmd->add_option("--format", table.table.format, "md, csv or latex")->capture_default_str();
   table_cmd->add_option("--by", table.by, "pooled, task, subject or sequence")
       ->capture_default_str();
-  table_cmd->add_option("--columns", table.table.columns, "Metric names (default: Table 1)");
+  table_cmd->add_option("--columns", table.columns,
+                        "Metric names (default: Table 1, or each region of the results' scheme)");
   table_cmd->add_option("--digits", table.table.digits, "Significant digits")
       ->capture_default_str();
   table_cmd->add_flag("--no-ci", table_no_ci, "Values only, no intervals");
@@ -482,7 +483,7 @@ int main(int argc, char** argv) {
   worst_cmd->add_option("--results", worst.results, "results.json of a scoring run")->required();
   worst_cmd->add_option("--sequence", worst.sequence, "Sequence id (default: all sequences)");
   worst_cmd->add_option("--n", worst.n, "Frames to show")->capture_default_str();
-  worst_cmd->add_option("--metric", worst.metric, "Region: eyebrows, eyes, nose, mouth, jaw, all")
+  worst_cmd->add_option("--metric", worst.metric, "Region of the results' scheme, or all")
       ->capture_default_str();
   worst_cmd->add_option("--scale", worst.scale, "Cell = render x this")->capture_default_str();
   worst_cmd->add_option("--threads", worst.threads, "Render threads (0 = all cores)")
@@ -579,6 +580,11 @@ int main(int argc, char** argv) {
     } else if (*check_cmd) {
       const ae::CheckResult r = ae::RunCheck(check);
       std::cout << r.report;
+      if (!r.incomparable.empty()) {
+        std::fprintf(stderr, "avatar-eval: error: %s and %s: %s\n", check.baseline.c_str(),
+                     check.results.c_str(), r.incomparable.c_str());
+        return ae::kExitCheckTrouble;
+      }
       return r.regression ? ae::kExitRegression : ae::kExitOk;
     } else if (*cmp_cmd) {
       const ae::CompareImagesResult r = ae::RunCompareImages(cmp);

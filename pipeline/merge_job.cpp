@@ -1,6 +1,7 @@
 #include "pipeline/merge_job.h"
 
 #include "decoder/error.h"
+#include "metrics/frame_record.h"
 #include "metrics/results_io.h"
 #include "pipeline/staged_output.h"
 #include "pipeline/version.h"
@@ -20,6 +21,12 @@ MergeJobResult RunMergeJob(const MergeJobOptions& o) {
     parts.push_back(ReadResults(path));
     if (!o.model_name.empty()) parts.back().model = o.model_name;
   }
+  for (size_t i = 1; i < parts.size(); ++i)
+    if (parts[i].settings.summary.regions != parts[0].settings.summary.regions)
+      throw InputError("merge: " + o.results[i] + " has the regions " +
+                       RegionListText(parts[i].settings.summary.regions) + ", " + o.results[0] +
+                       " has " + RegionListText(parts[0].settings.summary.regions) +
+                       ": results of different region lists do not merge");
   const Results merged = MergeResults(parts);
   StagedOutput staged(o.out);
   WriteResults(merged, kToolVersion, [&](const std::string& name) { return staged.Path(name); });

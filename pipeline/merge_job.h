@@ -1,7 +1,9 @@
 // `avatar-eval merge`: combines results of one model (frame-range shards of
 // a sequence, and different sequences) into one results folder. Shards are
 // concatenated from their exact per-frame arrays, so the merged results are
-// bit-identical to scoring the whole range at once.
+// bit-identical to scoring the whole range at once. Results of different
+// region lists (landmark schemes with other regions) are refused, naming
+// both files and both lists.
 #pragma once
 
 #include <string>

@@ -146,10 +146,11 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   LoadOptions lo;
   lo.avatar_descriptor = o.avatar_descriptor;
   s.avatar = LoadAvatar(s.avatar_path, lo);
+  const std::vector<LandmarkAnchor> own_anchors = s.avatar.landmarks;  // the glTF's extras
   s.landmarks = ApplyAvatarLandmarks(s.avatar_path, o.anchors, &s.avatar);
   s.scheme = s.landmarks.scheme;
   s.regions = MetricRegionsOf(s.scheme);
-  s.geometry = LoadGeometryRegions(s.avatar_path, o.vertex_sets, s.avatar);
+  s.geometry = LoadGeometryRegions(s.avatar_path, o.vertex_sets, s.avatar, own_anchors);
 
   SequenceOptions so;
   so.timecode_fps = o.timecode_fps;
@@ -290,7 +291,9 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
   workers = static_cast<int>(std::max<long>(1, std::min<long>(std::max(1, workers), n)));
   LoopResult out;
   out.workers = workers;
-  out.records.assign(score_pred ? n : 0, FrameRecord{});
+  FrameRecord blank;  // sized once here: the frame loop fills records in place
+  blank.ResizeRegions(s.regions.size());
+  out.records.assign(score_pred ? n : 0, blank);
   const bool image = s.method.image;
 
   std::vector<std::unique_ptr<Worker>> pool;
@@ -496,6 +499,7 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   r.settings.closure_threshold_px = o.closure_threshold_px;
   r.settings.summary = o.summary;
   r.settings.summary.closure_measured = !s.scheme.inner_lip_pairs.empty();
+  r.settings.summary.regions = s.regions.names;
   r.settings.vertex_sets = s.geometry.source;
   r.settings.landmark_anchors = s.landmarks.origin;
   r.settings.anchors_file = s.landmarks.anchors_path;
@@ -544,6 +548,7 @@ std::string ScoreSummaryText(const ScoreJobResult& result) {
   const std::vector<MetricValue>& ms = result.pooled;
   std::string out;
   TableOptions t;
+  t.columns = RegionTableColumns(r.settings.summary.regions);
   t.intervals = false;
   t.title = "Landmark error (MSE, px^2, " + r.settings.detector + " detector, " +
             std::to_string(r.settings.width) + "x" + std::to_string(r.settings.height) + ", " +
@@ -554,7 +559,7 @@ std::string ScoreSummaryText(const ScoreJobResult& result) {
   std::snprintf(line, sizeof(line), "%-10s %-34s %-34s %-34s %s\n", "region", "MSE (px^2) [95% CI]",
                 "RMSE (px) [95% CI]", "mean distance (px) [95% CI]", "excluded");
   out += line;
-  for (const std::string& region : MetricRegionNames()) {
+  for (const std::string& region : r.settings.summary.regions) {
     std::snprintf(line, sizeof(line), "%-10s %-34s %-34s %-34s %s\n", region.c_str(),
                   Value(ms, region + ".mse_px2").c_str(), Value(ms, region + ".rmse_px").c_str(),
                   Value(ms, region + ".mean_dist_px").c_str(),

@@ -1,5 +1,6 @@
 #include "pipeline/table_job.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -12,6 +13,7 @@
 
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
+#include "metrics/frame_record.h"
 
 namespace ae {
 namespace {
@@ -67,13 +69,35 @@ std::vector<MetricValue> Metrics(const json& block, const std::string& path,
   return out;
 }
 
+// The region list of a results document (settings.regions + "all"; the
+// paper's regions when it records none).
+std::vector<std::string> Regions(const json& doc, const std::string& path) {
+  if (!doc.contains("settings") || !doc["settings"].is_object() ||
+      !doc["settings"].contains("regions"))
+    return PaperRegionsWithAll();
+  const json& r = doc["settings"]["regions"];
+  std::vector<std::string> names;
+  if (r.is_array())
+    for (const json& e : r)
+      if (e.is_string()) names.push_back(e.get<std::string>());
+  names.push_back(kAllRegion);
+  const std::string problem = r.is_array() && names.size() == r.size() + 1
+                                  ? RegionListProblem(names)
+                                  : "expected an array of region names";
+  if (!problem.empty())
+    throw InputError(path + ": settings.regions = " + r.dump() + ": " + problem);
+  return names;
+}
+
 }  // namespace
 
 std::string TableJobOptions::Validate() const {
   if (results.empty()) return "RESULTS: at least one results.json is required";
   if (by != "pooled" && by != "task" && by != "subject" && by != "sequence")
     return "--by = '" + by + "': must be pooled, task, subject or sequence";
-  return table.Validate();
+  TableOptions t = table;
+  if (!columns.empty()) t.columns = columns;
+  return t.Validate();
 }
 
 std::string RunTableJob(const TableJobOptions& o) {
@@ -81,8 +105,12 @@ std::string RunTableJob(const TableJobOptions& o) {
   std::vector<std::string> group_order;
   std::map<std::string, std::vector<TableRow>> groups;
   std::vector<TableRow> rows;
+  std::vector<std::string> regions;  // every file's, in order of first appearance, "all" last
   for (const std::string& path : o.results) {
     const json doc = ReadJson(path);
+    for (const std::string& r : Regions(doc, path))
+      if (r != kAllRegion && std::find(regions.begin(), regions.end(), r) == regions.end())
+        regions.push_back(r);
     const std::string model =
         StringOr(doc, "model", std::filesystem::path(path).parent_path().string());
     if (o.by == "pooled") {
@@ -107,12 +135,15 @@ std::string RunTableJob(const TableJobOptions& o) {
       }
     }
   }
+  regions.push_back(kAllRegion);
+  TableOptions table = o.table;
+  table.columns = o.columns.empty() ? RegionTableColumns(regions) : o.columns;
   std::string text;
   if (o.by == "pooled" || o.by == "sequence") {
-    text = RenderTable(rows, o.table);
+    text = RenderTable(rows, table);
   } else {
     for (const std::string& key : group_order) {
-      TableOptions t = o.table;
+      TableOptions t = table;
       t.title = (o.table.title.empty() ? "" : o.table.title + ": ") + o.by + " = " + key;
       text += RenderTable(groups[key], t);
       if (o.table.format != "csv") text += "\n";

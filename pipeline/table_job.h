@@ -15,7 +15,11 @@ struct TableJobOptions {
   // "pooled": one row per file; "task" / "subject": one table per group value
   // (rows = models); "sequence": one row per (model, sequence).
   std::string by = "pooled";
-  TableOptions table;  // format, columns, digits, intervals
+  // Metric names to show; empty = RegionTableColumns() of the results'
+  // regions (settings.regions, absent = the paper's five; over several files
+  // every region of any of them, in order of first appearance, "all" last).
+  std::vector<std::string> columns;
+  TableOptions table;  // format, digits, intervals, title (its columns are `columns`)
   std::string out;     // file to write (atomically); empty = return only
   std::string Validate() const;
 };

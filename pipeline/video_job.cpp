@@ -315,6 +315,7 @@ struct Setup {
   Avatar avatar;
   LandmarkScheme scheme;
   LandmarkRegions regions;
+  int strip_region = 0;  // index into regions.names: the error strip's region
   LandmarkMethod method;
   std::vector<NpyArray> seqs;          // [0] = GT, then the predictions
   std::vector<std::string> seq_paths;  // parallel to seqs
@@ -416,8 +417,9 @@ void DrawStrip(const Setup& s, const Measures& m, const Layout& l, const VideoJo
   char time[96];
   std::snprintf(time, sizeof(time), "t = %.2f s, frame %ld", t / s.fps, t);
   DrawText(c, time, right - TextWidth(time, 0.5), y0 + 19, 0.5, kText);
-  DrawText(c, "mouth RMSE (px)", 8, y0 + 19, 0.45, kText);
-  int lx = 8 + TextWidth("mouth RMSE (px)", 0.45) + 18;
+  const std::string title = s.regions.names[s.strip_region] + " RMSE (px)";
+  DrawText(c, title, 8, y0 + 19, 0.45, kText);
+  int lx = 8 + TextWidth(title, 0.45) + 18;
   for (size_t p = 1; p < s.seqs.size(); ++p) {
     cv::line(*c, {lx, y0 + 14}, {lx + 16, y0 + 14}, SeqColor(static_cast<int>(p)), 2, cv::LINE_AA);
     DrawText(c, s.labels[p], lx + 21, y0 + 19, 0.45, SeqColor(static_cast<int>(p)));
@@ -471,6 +473,19 @@ void DrawStrip(const Setup& s, const Measures& m, const Layout& l, const VideoJo
   cv::line(*c, {cx, top - 2}, {cx, bottom}, kText, 1);
 }
 
+// The strip's region: "mouth" when the scheme has it, else the region of the
+// first inner-lip pair's upper landmark, else "all".
+int VideoStripRegion(const LandmarkRegions& regions) {
+  if (const int mouth = regions.Find("mouth"); mouth >= 0) return mouth;
+  if (!regions.inner_lip_pairs.empty()) {
+    const int upper = regions.inner_lip_pairs[0].first;
+    for (int r = 0; r + 1 < regions.size(); ++r)
+      for (int i : regions.indices[r])
+        if (i == upper) return r;
+  }
+  return regions.size() - 1;
+}
+
 Setup Load(const VideoJobOptions& o) {
   Setup s;
   const std::string avatar_path = ResolveAvatar(o.avatar);
@@ -479,6 +494,7 @@ Setup Load(const VideoJobOptions& o) {
   s.avatar = LoadAvatar(avatar_path, lo);
   s.scheme = ApplyAvatarLandmarks(avatar_path, o.anchors, &s.avatar).scheme;
   s.regions = MetricRegionsOf(s.scheme);
+  s.strip_region = VideoStripRegion(s.regions);
 
   s.seq_paths.push_back(o.gt);
   s.labels.push_back("GT");
@@ -574,9 +590,9 @@ Measures Measure(const Setup& s, const VideoJobOptions& o,
     for (int q = 1; q < count; ++q) {
       FrameRecord rec;
       ScoreLandmarkFrame(s.regions, frame_of(0), frame_of(q), o.closure_threshold_px, &rec);
-      const float v = rec.count[kMouth] > 0
-                          ? static_cast<float>(std::sqrt(rec.sq_px2[kMouth] / rec.count[kMouth]))
-                          : std::numeric_limits<float>::quiet_NaN();
+      const int k = s.strip_region;
+      const float v = rec.count[k] > 0 ? static_cast<float>(std::sqrt(rec.sq_px2[k] / rec.count[k]))
+                                       : std::numeric_limits<float>::quiet_NaN();
       m.rmse[q - 1][i] = v;
       if (std::isfinite(v)) top = std::max(top, static_cast<double>(v));
     }
@@ -779,7 +795,8 @@ VideoJobResult RunVideoJob(const VideoJobOptions& o) {
   r.audio = !o.audio.empty();
   r.panels = l.panels;
   r.labels = s.labels;
-  r.mouth_rmse_px = m.rmse;
+  r.strip_region = s.regions.names[s.strip_region];
+  r.strip_rmse_px = m.rmse;
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }

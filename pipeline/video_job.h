@@ -10,8 +10,10 @@
 //     area-averaged to (panel_width x panel_height) = the render size times
 //     `scale`, rounded to even numbers, with the landmarks (coloured by
 //     region) drawn on it unless `overlay` is off;
-//   error strip (kVideoStripHeight px): mouth landmark RMSE (px) of each
-//     prediction against the GT, per input frame, over +-`window_seconds`
+//   error strip (kVideoStripHeight px): landmark RMSE (px) of one region
+//     (the scheme's "mouth"; without one the region of the first inner-lip
+//     pair's upper landmark, else "all") of each prediction against the GT,
+//     per input frame, over +-`window_seconds`
 //     around the current frame (cursor in the middle), one colour per
 //     prediction, with the frame time "t = 12.34 s, frame 1234".
 //
@@ -109,9 +111,10 @@ struct VideoJobResult {
   // Where each panel's render is: [0] = GT, then the predictions in order.
   std::vector<VideoPanelRect> panels;
   std::vector<std::string> labels;  // the labels drawn, parallel to `panels`
-  // Mouth landmark RMSE (px) per prediction and input frame of the range;
-  // NaN where no mouth landmark is visible in both.
-  std::vector<std::vector<float>> mouth_rmse_px;
+  // The strip's region and its landmark RMSE (px) per prediction and input
+  // frame of the range; NaN where none of its landmarks is visible in both.
+  std::string strip_region;
+  std::vector<std::vector<float>> strip_rmse_px;
   double seconds = 0;  // wall clock
 };
 

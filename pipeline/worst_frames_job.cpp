@@ -37,13 +37,6 @@ std::string Num(double v, const char* format = "%g") {
   return buf;
 }
 
-int RegionIndex(const std::string& name) {
-  const auto& names = MetricRegionNames();
-  for (int k = 0; k < kMetricRegionCount; ++k)
-    if (names[k] == name) return k;
-  return -1;
-}
-
 // A source path as stored in the results: as is when it exists (relative to
 // the working folder, as `score` was given it), else relative to the results
 // folder.
@@ -69,7 +62,12 @@ struct Candidate {
 };
 
 std::vector<Candidate> Select(const Results& r, const WorstFramesOptions& o) {
-  const int region = RegionIndex(o.metric);
+  const std::vector<std::string>& regions = r.settings.summary.regions;
+  const auto it = std::find(regions.begin(), regions.end(), o.metric);
+  if (it == regions.end())
+    throw UsageError("--metric = '" + o.metric + "': not a region of " + o.results + " (" +
+                     RegionListText(regions) + ")");
+  const size_t region = static_cast<size_t>(it - regions.begin());
   bool seen = o.sequence.empty();
   std::vector<Candidate> all;
   for (size_t q = 0; q < r.sequences.size(); ++q) {
@@ -142,8 +140,7 @@ std::string WorstFramesOptions::Validate() const {
   if (results.empty()) return "--results: the results.json of a scoring run is required";
   if (out.empty()) return "--out: the gallery .png is required";
   if (n < 1 || n > 64) return "--n = " + std::to_string(n) + ": must be in [1, 64]";
-  if (RegionIndex(metric) < 0)
-    return "--metric = '" + metric + "': must be eyebrows, eyes, nose, mouth, jaw or all";
+  if (metric.empty()) return "--metric = '': must name a region of the results (e.g. mouth, all)";
   if (!(scale >= 0.1 && scale <= 2)) return "--scale = " + Num(scale) + ": must be in [0.1, 2]";
   if (threads < 0) return "--threads = " + std::to_string(threads) + ": must be >= 0";
   return "";

@@ -26,7 +26,7 @@ struct WorstFramesOptions {
   std::string results;           // results.json of a scoring run
   std::string sequence;          // sequence id; empty = every sequence of the results
   int n = 8;                     // frames to show, [1, 64]
-  std::string metric = "mouth";  // a metric region: eyebrows, eyes, nose, mouth, jaw or all
+  std::string metric = "mouth";  // a region of the results (settings.regions) or "all"
   double scale = 0.5;            // cell = render size x scale, in [0.1, 2]
   int threads = 0;               // render threads; 0 = all hardware threads
   std::string out;               // gallery .png (written atomically)
@@ -55,7 +55,8 @@ struct WorstFramesResult {
 // Throws ae::Error like RunWorstFramesJob.
 std::vector<WorstFrame> SelectWorstFrames(const WorstFramesOptions& options);
 
-// Throws ae::Error: kUsage (options, unknown sequence id), kInput (malformed
+// Throws ae::Error: kUsage (options, unknown sequence id, a --metric that is
+// not a region of the results), kInput (malformed
 // results, no frame with the region's landmarks, a source file whose hash no
 // longer matches), kIo (missing files). Writes nothing unless it succeeds.
 WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& options);

@@ -15,14 +15,70 @@ using test::MakeFrame;
 using test::TestFrame;
 using test::TestRegions;
 
+using test::kAll;
+using test::kEyebrows;
+using test::kEyes;
+using test::kJaw;
+using test::kMouth;
+using test::kNose;
+using test::kTestRegionCount;
+
 TEST(FrameRecord, RegionNamesInTableOrder) {
-  const auto& n = MetricRegionNames();
-  EXPECT_EQ(n[kEyebrows], "eyebrows");
-  EXPECT_EQ(n[kEyes], "eyes");
-  EXPECT_EQ(n[kNose], "nose");
-  EXPECT_EQ(n[kMouth], "mouth");
-  EXPECT_EQ(n[kJaw], "jaw");
-  EXPECT_EQ(n[kAll], "all");
+  const std::vector<std::string> paper = {"eyebrows", "eyes", "nose", "mouth", "jaw"};
+  EXPECT_EQ(PaperRegionNames(), paper);
+  const std::vector<std::string> with_all = {"eyebrows", "eyes", "nose", "mouth", "jaw", "all"};
+  EXPECT_EQ(PaperRegionsWithAll(), with_all);
+  EXPECT_EQ(TestRegions().Find("mouth"), kMouth);
+  EXPECT_EQ(TestRegions().Find("all"), kAll);
+  EXPECT_EQ(TestRegions().Find("lips"), -1);
+}
+
+TEST(FrameRecord, RegionListRules) {
+  EXPECT_EQ(RegionListProblem(PaperRegionsWithAll()), "");
+  EXPECT_EQ(RegionListProblem({"all"}), "");
+  EXPECT_EQ(RegionListProblem({"brow_l", "cheeks", "all"}), "");
+  EXPECT_EQ(RegionListProblem({"mouth"}), "the last region must be 'all'");
+  EXPECT_EQ(RegionListProblem({}), "the last region must be 'all'");
+  EXPECT_EQ(RegionListProblem({"eyes", "eyes", "all"}), "region 'eyes' twice");
+  EXPECT_EQ(RegionListProblem({"all", "all"}), "region 'all' twice");
+  EXPECT_EQ(RegionListProblem({"", "all"}), "region 0 = '': 1 to 32 characters");
+  EXPECT_EQ(RegionListText({"a", "all"}), "[a, all]");
+}
+
+// The same frames scored on a user's regions: each region sums exactly the
+// squared distances of its own landmarks, so regions that split one of the
+// paper's add up to it, and "all" is unchanged.
+TEST(ScoreLandmarkFrame, CustomRegionsSplitThePapersSums) {
+  const LandmarkRegions custom = test::CustomRegions();
+  const TestFrame gt = MakeFrame(true), pred = MakeFrame(false, 3, 4);
+  FrameRecord r, paper;
+  ScoreLandmarkFrame(custom, gt.view(), pred.view(), 2.0, &r);
+  ScoreLandmarkFrame(TestRegions(), gt.view(), pred.view(), 2.0, &paper);
+  ASSERT_EQ(r.regions(), 7);
+  const double lower = 3.0 * 3.0 + 14.0 * 14.0;  // the lower lip points 6, 8 move (3, 14)
+  EXPECT_EQ(r.sq_px2[0], 25.0);                  // brow_l
+  EXPECT_EQ(r.sq_px2[1], 25.0);                  // brow_r
+  EXPECT_EQ(r.sq_px2[0] + r.sq_px2[1], paper.sq_px2[kEyebrows]);
+  EXPECT_EQ(r.sq_px2[2], paper.sq_px2[kEyes]);
+  EXPECT_EQ(r.sq_px2[3], 50.0);  // lips_outer: the upper points 5, 7
+  EXPECT_EQ(r.sq_px2[4], 2 * lower);
+  EXPECT_EQ(r.dist_px[4], 2 * std::sqrt(lower));
+  EXPECT_EQ(r.sq_px2[3] + r.sq_px2[4], paper.sq_px2[kMouth]);
+  EXPECT_EQ(r.sq_px2[5], paper.sq_px2[kNose] + paper.sq_px2[kJaw]);  // cheeks {4, 9}
+  EXPECT_EQ(r.count[5], 2);
+  EXPECT_EQ(r.sq_px2[6], paper.sq_px2[kAll]);
+  EXPECT_EQ(r.count[6], 10);
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(r.excluded[k], 0) << k;
+  // Closure does not depend on the regions.
+  EXPECT_EQ(r.gt_lip_gap_px, paper.gt_lip_gap_px);
+  EXPECT_EQ(r.pred_lip_gap_px, 10.0f);
+  EXPECT_EQ(r.gt_closed, 1);
+  EXPECT_EQ(r.pred_closed, 0);
+  // A record of the paper's size is resized to the custom regions.
+  ScoreLandmarkFrame(custom, gt.view(), pred.view(), 2.0, &paper);
+  EXPECT_EQ(paper.regions(), 7);
+  EXPECT_EQ(paper.count.size(), 7u);
+  EXPECT_EQ(paper.sq_px2, r.sq_px2);
 }
 
 TEST(ScoreLandmarkFrame, ExactErrorsPerRegion) {
@@ -94,9 +150,10 @@ TEST(ScoreLandmarkFrame, FaceNotFoundExcludesEveryPoint) {
   TestFrame pred = MakeFrame(true);
   pred.found = false;
   FrameRecord r;
+  r.ResizeRegions(kTestRegionCount);
   r.sq_px2[kAll] = 99;  // overwritten
   ScoreLandmarkFrame(regions, gt.view(), pred.view(), 2.0, &r);
-  for (int k = 0; k < kMetricRegionCount; ++k) {
+  for (int k = 0; k < kTestRegionCount; ++k) {
     EXPECT_EQ(r.count[k], 0);
     EXPECT_EQ(r.excluded[k], static_cast<int32_t>(regions.indices[k].size()));
     EXPECT_EQ(r.sq_px2[k], 0.0);
@@ -200,6 +257,9 @@ TEST(ScoreLandmarkFrame, RejectsBadIndicesAndThresholds) {
   const TestFrame f = MakeFrame(true);
   FrameRecord r;
   regions.indices[kNose] = {10};
+  EXPECT_THROW(ScoreLandmarkFrame(regions, f.view(), f.view(), 2.0, &r), Error);
+  regions = TestRegions();
+  regions.names.pop_back();  // names and index lists of different sizes
   EXPECT_THROW(ScoreLandmarkFrame(regions, f.view(), f.view(), 2.0, &r), Error);
   regions = TestRegions();
   EXPECT_THROW(ScoreLandmarkFrame(regions, f.view(), f.view(), -1.0, &r), Error);

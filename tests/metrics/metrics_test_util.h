@@ -60,17 +60,31 @@ inline Avatar TinyAvatar() {
   return a;
 }
 
+// The regions of TestRegions(), by index: the paper's, in PaperRegionsWithAll()
+// order.
+enum TestRegion : int { kEyebrows = 0, kEyes, kNose, kMouth, kJaw, kAll, kTestRegionCount };
+
 // 10 landmarks: eyebrows {0, 1}, eyes {2, 3}, nose {4}, mouth {5, 6, 7, 8},
-// jaw {9}; inner-lip pairs (5, 6) and (7, 8); the nose orients the opening.
+// jaw {9}, all; inner-lip pairs (5, 6) and (7, 8); the nose orients the
+// opening.
 inline LandmarkRegions TestRegions() {
   LandmarkRegions r;
   r.points = 10;
-  r.indices[kEyebrows] = {0, 1};
-  r.indices[kEyes] = {2, 3};
-  r.indices[kNose] = {4};
-  r.indices[kMouth] = {5, 6, 7, 8};
-  r.indices[kJaw] = {9};
-  for (int i = 0; i < 10; ++i) r.indices[kAll].push_back(i);
+  r.names = PaperRegionsWithAll();
+  r.indices = {{0, 1}, {2, 3}, {4}, {5, 6, 7, 8}, {9}, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9}};
+  r.inner_lip_pairs = {{5, 6}, {7, 8}};
+  r.opening_reference = {4};
+  return r;
+}
+
+// The same 10 landmarks in regions of a user's scheme: brow_l {0}, brow_r
+// {1}, eyes {2, 3}, lips_outer {5, 7}, lips_inner {6, 8}, cheeks {4, 9}, all;
+// the pairs as in TestRegions(), landmark 4 orients the opening.
+inline LandmarkRegions CustomRegions() {
+  LandmarkRegions r;
+  r.points = 10;
+  r.names = {"brow_l", "brow_r", "eyes", "lips_outer", "lips_inner", "cheeks", "all"};
+  r.indices = {{0}, {1}, {2, 3}, {5, 7}, {6, 8}, {4, 9}, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9}};
   r.inner_lip_pairs = {{5, 6}, {7, 8}};
   r.opening_reference = {4};
   return r;
@@ -165,7 +179,8 @@ inline SequenceScore RandomSequence(const std::string& id, long begin, long end,
     std::mt19937_64 rng(Mix(seed * 1000003u + static_cast<uint64_t>(t)));
     std::uniform_real_distribution<double> u(0.0, 1.0);
     FrameRecord r;
-    for (int k = 0; k < kMetricRegionCount; ++k) {
+    r.ResizeRegions(kTestRegionCount);
+    for (int k = 0; k < kTestRegionCount; ++k) {
       const int n = k == kAll ? 10 : 2;
       r.count[k] = u(rng) < 0.02 ? n - 1 : n;
       r.excluded[k] = n - r.count[k];

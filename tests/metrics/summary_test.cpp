@@ -15,6 +15,11 @@ namespace ae {
 namespace {
 
 using test::Get;
+using test::kEyes;
+using test::kJaw;
+using test::kMouth;
+using test::kNose;
+using test::MakeFrame;
 using test::RandomSequence;
 using test::SameMetrics;
 using test::ScoredSequence;
@@ -35,7 +40,7 @@ TEST(Summarize, MetricNamesUnitsAndDirections) {
   const SequenceScore s = RandomSequence("a", 0, 50, 1);
   const std::vector<MetricValue> ms = Summarize({&s}, WithResamples(0));
   std::vector<std::string> expected;
-  for (const std::string& r : MetricRegionNames())
+  for (const std::string& r : PaperRegionsWithAll())
     for (const char* stat : {".mse_px2", ".rmse_px", ".mean_dist_px", ".excluded"})
       expected.push_back(r + stat);
   for (const char* n :
@@ -328,6 +333,85 @@ TEST(Summarize, RejectsBadRecordsAndOptions) {
   o = SummaryOptions();
   o.event_tolerance_frames = -2;
   EXPECT_EQ(o.Validate(), "event_tolerance_frames = -2: must be >= 0");
+}
+
+// `frames` frames scored on `regions`: the prediction's landmarks offset by
+// (t % 4, 1 + t % 3) px, its lips open on odd frames.
+SequenceScore LandmarkSequence(const LandmarkRegions& regions, long frames) {
+  SequenceScore s;
+  s.id = "custom";
+  s.subject = "tiny";
+  s.end = frames;
+  s.dynamics = UpperFaceDynamics({0});
+  for (long t = 0; t < frames; ++t) {
+    const test::TestFrame g = MakeFrame(t % 5 == 0);
+    const test::TestFrame p =
+        MakeFrame(t % 2 == 0, static_cast<float>(t % 4), static_cast<float>(1 + t % 3));
+    FrameRecord r;
+    ScoreLandmarkFrame(regions, g.view(), p.view(), 2.0, &r);
+    s.frames.push_back(r);
+  }
+  return s;
+}
+
+TEST(Summarize, CustomRegionsNameTheMetricsAndSplitThePapersSums) {
+  const LandmarkRegions custom = test::CustomRegions();
+  const SequenceScore c = LandmarkSequence(custom, 60);
+  const SequenceScore p = LandmarkSequence(test::TestRegions(), 60);
+  SummaryOptions o = WithResamples(200, 10);
+  o.regions = custom.names;
+  const std::vector<MetricValue> mc = Summarize({&c}, o);
+  const std::vector<MetricValue> mp = Summarize({&p}, WithResamples(200, 10));
+  ASSERT_EQ(mc.size(), 7 * 4 + 17u);
+  for (size_t r = 0; r < custom.names.size(); ++r) {
+    EXPECT_EQ(mc[4 * r].name, custom.names[r] + ".mse_px2");
+    EXPECT_EQ(mc[4 * r + 3].name, custom.names[r] + ".excluded");
+  }
+  EXPECT_EQ(mc[28].name, "lip_closure.f1");
+  EXPECT_EQ(Get(mc, "mouth.mse_px2").name, "missing");
+  // Exact sums per region: brow_l + brow_r = eyebrows, lips = mouth.
+  ExactSum brows, lips;
+  long brow_n = 0, lip_n = 0;
+  for (const FrameRecord& f : c.frames) {
+    brows.Add(f.sq_px2[0]);
+    brows.Add(f.sq_px2[1]);
+    lips.Add(f.sq_px2[3]);
+    lips.Add(f.sq_px2[4]);
+    brow_n += f.count[0] + f.count[1];
+    lip_n += f.count[3] + f.count[4];
+  }
+  EXPECT_EQ(brows.value() / static_cast<double>(brow_n), Get(mp, "eyebrows.mse_px2").value);
+  EXPECT_EQ(lips.value() / static_cast<double>(lip_n), Get(mp, "mouth.mse_px2").value);
+  EXPECT_EQ(Get(mc, "eyes.mse_px2").value, Get(mp, "eyes.mse_px2").value);
+  // "all", closure and their intervals (the same draws) do not depend on the
+  // regions, bit for bit.
+  std::string why;
+  for (const char* name : {"all.mse_px2", "all.rmse_px", "all.excluded", "lip_closure.f1",
+                           "lip_closure.event_f1", "frames.scored"}) {
+    const MetricValue &x = Get(mc, name), &y = Get(mp, name);
+    EXPECT_TRUE(SameMetrics({x}, {y}, &why)) << name << ": " << why;
+  }
+  EXPECT_TRUE(Get(mc, "all.mse_px2").has_ci);
+  // Paired differences follow the same names.
+  const std::vector<MetricValue> d = PairedDifference({&c}, {&c}, o);
+  EXPECT_EQ(d[0].name, "brow_l.mse_px2");
+  EXPECT_EQ(d[0].value, 0.0);
+}
+
+TEST(Summarize, RecordsMustHaveTheRegionsOfTheList) {
+  const SequenceScore c = LandmarkSequence(test::CustomRegions(), 5);
+  try {
+    Summarize({&c}, WithResamples(0));  // the paper's six regions
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_EQ(std::string(e.what()),
+              "sequence 'custom' frame 0: 7 regions in the record, 6 in the region list");
+  }
+  SummaryOptions o;
+  o.regions = {"mouth", "jaw"};
+  EXPECT_EQ(o.Validate(), "regions: the last region must be 'all'");
+  EXPECT_THROW(Summarize({}, o), Error);
 }
 
 TEST(PairedDifference, ModelAgainstItselfIsExactlyZero) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "decoder/error.h"
+#include "metrics/frame_record.h"
 
 namespace ae {
 namespace {
@@ -146,6 +147,24 @@ TEST(RenderTable, Validate) {
   o = TableOptions();
   o.columns = {"a", ""};
   EXPECT_EQ(o.Validate(), "columns[1] = \"\": must be a metric name");
+}
+
+TEST(RegionTableColumns, PapersTableForThePapersRegionsElseEveryRegion) {
+  EXPECT_EQ(RegionTableColumns(PaperRegionsWithAll()), TableOptions{}.columns);
+  const std::vector<std::string> custom = {"brow_l.mse_px2", "lips_inner.mse_px2", "cheeks.mse_px2",
+                                           "all.mse_px2", "lip_closure.f1"};
+  EXPECT_EQ(RegionTableColumns({"brow_l", "lips_inner", "cheeks", "all"}), custom);
+  // The paper's regions in another order are another list: every region shows.
+  const std::vector<std::string> reordered = {"mouth.mse_px2", "eyebrows.mse_px2", "eyes.mse_px2",
+                                              "nose.mse_px2",  "jaw.mse_px2",      "all.mse_px2",
+                                              "lip_closure.f1"};
+  EXPECT_EQ(RegionTableColumns({"mouth", "eyebrows", "eyes", "nose", "jaw", "all"}), reordered);
+  TableOptions o;
+  o.columns = RegionTableColumns({"brow_l", "all"});
+  EXPECT_EQ(RenderTable({TableRow{"m", {M("brow_l.mse_px2", 1.5, "px^2", "lower")}}}, o),
+            "|  | brow l (px²) | all (px²) | lip closure F1 |\n"
+            "| --- | ---: | ---: | ---: |\n"
+            "| m | 1.5 | - | - |\n");
 }
 
 }  // namespace

@@ -605,6 +605,80 @@ TEST(CheckOptionsTest, Validate) {
   EXPECT_NE(o.Validate().find("--junit = a.json"), std::string::npos);
 }
 
+// A results document of a scheme with its own regions: brow_l, brow_r, nose
+// (settings.regions) and all.
+Json CustomRegionResults() {
+  Json j = BaseResults();
+  j["settings"]["regions"] = {"brow_l", "brow_r", "nose"};
+  Json& m = j["pooled"]["metrics"];
+  m.erase("mouth.mse_px2");
+  m.erase("mouth.rmse_px");
+  m["brow_l.mse_px2"] = Metric(4.0, "px^2", "lower");
+  m["brow_r.mse_px2"] = Metric(5.0, "px^2", "lower");
+  m["nose.mse_px2"] = Metric(3.0, "px^2", "lower");
+  return j;
+}
+
+TEST(CheckRegions, RegionsComeFromTheSettingsAndDefaultToThePapers) {
+  EXPECT_EQ(Parse(BaseResults()).regions,
+            (std::vector<std::string>{"eyebrows", "eyes", "nose", "mouth", "jaw"}));
+  EXPECT_EQ(Parse(CustomRegionResults()).regions,
+            (std::vector<std::string>{"brow_l", "brow_r", "nose"}));
+  Json bad = CustomRegionResults();
+  bad["settings"]["regions"] = {"brow_l", "all"};
+  try {
+    Parse(bad, "bad.json");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "bad.json: settings.regions = [\"brow_l\",\"all\"]: must be an array of region "
+              "names (\"all\" implied)");
+  }
+}
+
+TEST(CheckRegions, SameRegionsCompareAsAlways) {
+  Json now = CustomRegionResults();
+  now["pooled"]["metrics"]["brow_r.mse_px2"]["value"] = 6.0;
+  const CheckResult r = Compare(CustomRegionResults(), now);
+  EXPECT_EQ(r.incomparable, "");
+  EXPECT_EQ(StatusOf(r, "brow_r.mse_px2"), MetricStatus::kRegressed);
+  EXPECT_EQ(StatusOf(r, "brow_l.mse_px2"), MetricStatus::kUnchanged);
+  EXPECT_TRUE(r.regression);
+}
+
+TEST(CheckRegions, ARegionInOnlyOneFileIsReportedAndItsMetricsAreNotCompared) {
+  // The paper's regions against brow_l, brow_r, nose: nose and all compare.
+  Json base = BaseResults();
+  base["pooled"]["metrics"]["nose.mse_px2"] = Metric(3.0, "px^2", "lower");
+  Json now = CustomRegionResults();
+  now["pooled"]["metrics"]["nose.mse_px2"]["value"] = 3.5;
+  const CheckResult r = Compare(base, now);
+  EXPECT_EQ(r.incomparable,
+            "regions only in the baseline: eyebrows, eyes, mouth, jaw; only in the results: "
+            "brow_l, brow_r (metrics of the regions in both compared)");
+  EXPECT_EQ(StatusOf(r, "nose.mse_px2"), MetricStatus::kRegressed);
+  EXPECT_EQ(StatusOf(r, "all.mean_dist_px"), MetricStatus::kUnchanged);
+  EXPECT_EQ(StatusOf(r, "amara_descriptive/lip_closure.f1"), MetricStatus::kUnchanged);
+  for (const MetricComparison& c : r.metrics) {
+    EXPECT_NE(c.name.rfind("mouth.", 0), 0u) << c.FullName();  // not missing: not compared
+    EXPECT_NE(c.name.rfind("brow_", 0), 0u) << c.FullName();   // not added either
+  }
+  EXPECT_EQ(r.missing, 0);
+  EXPECT_EQ(r.added, 0);
+  const std::string report = FormatCheckReport(r, "base.json", "new.json");
+  EXPECT_NE(report.find("check: regions only in the baseline: eyebrows, eyes, mouth, jaw; only "
+                        "in the results: brow_l, brow_r"),
+            std::string::npos)
+      << report;
+  EXPECT_NE(report.find("check: INCOMPARABLE: 1 regressed"), std::string::npos) << report;
+  const std::string xml = JUnitXml(CheckJUnitSuite(r));
+  EXPECT_NE(xml.find("<testcase classname=\"pooled\" name=\"regions\">"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<failure type=\"incomparable\" message=\"regions only in the baseline: "
+                     "eyebrows"),
+            std::string::npos)
+      << xml;
+}
+
 // --- the binary ----------------------------------------------------------
 
 TEST(CheckCli, ExitCodesFollowDiff) {
@@ -656,6 +730,19 @@ TEST(CheckCli, ExitCodesFollowDiff) {
   EXPECT_NE(r.err.find("--bogus"), std::string::npos);
   EXPECT_EQ(test::RunCli("check --baseline " + base).code, 2);  // --results missing
   EXPECT_EQ(test::RunCli("check --help").code, 0);
+
+  // Other regions: the common ones are compared and reported, the exit is
+  // that of inputs that cannot be compared.
+  const std::string custom = Write(dir, "custom.json", CustomRegionResults().dump(2));
+  r = test::RunCli("check --baseline " + base + " --results " + custom + " --junit " + dir +
+                   "/regions.xml");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err, "avatar-eval: error: " + base + " and " + custom +
+                       ": regions only in the baseline: eyebrows, eyes, mouth, jaw; only in the "
+                       "results: brow_l, brow_r (metrics of the regions in both compared)\n");
+  EXPECT_NE(r.out.find("check: INCOMPARABLE"), std::string::npos) << r.out;
+  EXPECT_NE(ReadAll(dir + "/regions.xml").find("name=\"regions\""), std::string::npos);
+  EXPECT_EQ(test::RunCli("check --baseline " + custom + " --results " + custom).code, 0);
 }
 
 }  // namespace

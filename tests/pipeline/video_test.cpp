@@ -151,8 +151,9 @@ TEST(VideoTest, PlaysAndShowsTheRenders) {
   ASSERT_EQ(r.labels.size(), 2u);
   EXPECT_EQ(r.labels[0], "GT");
   EXPECT_EQ(r.labels[1], "delay_80ms");  // the folder: the stem equals the GT's
-  ASSERT_EQ(r.mouth_rmse_px.size(), 1u);
-  EXPECT_EQ(r.mouth_rmse_px[0].size(), 100u);
+  EXPECT_EQ(r.strip_region, "mouth");
+  ASSERT_EQ(r.strip_rmse_px.size(), 1u);
+  EXPECT_EQ(r.strip_rmse_px[0].size(), 100u);
   EXPECT_EQ(fs::directory_iterator(dir)->path().filename(), "clip.mp4");  // no temporary left
 
   const Json probe = Probe(o.out);
@@ -293,9 +294,12 @@ TEST(WorstFramesTest, GalleryShowsTheLargestErrors) {
   ASSERT_EQ(res.sequences.size(), 1u);
   std::vector<std::pair<double, long>> all;
   const SequenceScore& seq = res.sequences[0];
+  const std::vector<std::string>& regions = res.settings.summary.regions;
+  const size_t mouth = std::find(regions.begin(), regions.end(), "mouth") - regions.begin();
+  ASSERT_LT(mouth, regions.size());
   for (size_t j = 0; j < seq.frames.size(); ++j)
-    if (seq.frames[j].count[kMouth] > 0)
-      all.push_back({seq.frames[j].sq_px2[kMouth] / seq.frames[j].count[kMouth],
+    if (seq.frames[j].count[mouth] > 0)
+      all.push_back({seq.frames[j].sq_px2[mouth] / seq.frames[j].count[mouth],
                      seq.begin + static_cast<long>(j)});
   std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first > b.first : a.second < b.second;
