@@ -119,3 +119,15 @@ add_dependencies(anchor_test avatar-eval avatars)
 # other avatars.
 ae_add_test(NAME model_provenance_test SOURCES model_provenance_test.cpp LIBS ae_pipeline)
 add_dependencies(model_provenance_test avatars landmark_model)
+
+# Metrics per the landmark scheme's own regions: tables, merge and compare
+# on synthetic results (no renders); then a scheme splitting avatar-eval-100
+# (brow_l, brow_r, eye_l, ...) with a sidecar for amara through every stage.
+# The cases scoring through the binary load the avatar several times: slow.
+ae_add_test(NAME scheme_regions_test SOURCES scheme_regions_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json)
+ae_add_test(NAME scheme_regions_cli_test SOURCES scheme_regions_cli_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json
+  SLOW_CASES "SchemeRegionsCli.*")
+target_compile_definitions(scheme_regions_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(scheme_regions_cli_test avatar-eval avatars demo_sequences)
