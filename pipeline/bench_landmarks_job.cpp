@@ -187,11 +187,12 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
         bd.face_ms += t.face_ms;
         bd.convert_ms += t.convert_ms;
         bd.fit_ms += t.fit_ms;
+        bd.cnn_ms += t.cnn_ms;
         const auto t0 = Clock::now();
         RefineShape(shape_model, o.refine, det.data(), L, ref.data());
         const double rms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
         bd.refine_ms += rms;
-        const double base_ms = t.face_ms + t.convert_ms + t.fit_ms;
+        const double base_ms = t.face_ms + t.convert_ms + t.fit_ms + t.cnn_ms;
         acc[0].ms += base_ms;
         acc[1].ms += base_ms + rms;
         aacc[0].ms += base_ms;
@@ -225,7 +226,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
       if (progress) progress->Update(++done);
     });
     const double nf = std::max<long>(1, bd.found);
-    bd.face_ms /= nf, bd.convert_ms /= nf, bd.fit_ms /= nf, bd.refine_ms /= nf;
+    bd.face_ms /= nf, bd.convert_ms /= nf, bd.fit_ms /= nf, bd.cnn_ms /= nf, bd.refine_ms /= nf;
     for (int v = 0; v < 2; ++v) {
       const std::string name = detector.id() + (v ? "+ceres" : "");
       bd.variants.push_back(VariantOf(name, acc[v], bd.found, names));
@@ -281,8 +282,8 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
     }
     t += "\nper-frame cost, ms (one thread, mean over found frames): face " +
          Fmt("%.2f", bd.face_ms) + ", crop sRGB encode " + Fmt("%.2f", bd.convert_ms) +
-         ", facemark fit " + Fmt("%.2f", bd.fit_ms) + ", ceres refine " +
-         Fmt("%.2f", bd.refine_ms) + "\n";
+         ", facemark fit " + Fmt("%.2f", bd.fit_ms) + ", cnn stages " + Fmt("%.2f", bd.cnn_ms) +
+         ", ceres refine " + Fmt("%.2f", bd.refine_ms) + "\n";
   }
   t += "\n## summary: RMSE vs oracle (px) per distribution\n\n";
   t += header({"distribution", "detector"}, {"closure F1", "oracle closed", "face found"});

@@ -67,8 +67,9 @@ struct BenchDistribution {
   uint64_t expression_seed = 0, jitter_seed = 0;
   long frames = 0;
   long found = 0;
-  long oracle_closed = 0;                                         // frames the oracle calls closed
-  double face_ms = 0, convert_ms = 0, fit_ms = 0, refine_ms = 0;  // means over found frames
+  long oracle_closed = 0;  // frames the oracle calls closed
+  // Means over found frames.
+  double face_ms = 0, convert_ms = 0, fit_ms = 0, cnn_ms = 0, refine_ms = 0;
   std::vector<BenchVariant> variants;
   // The same variants on each avatar's frames alone, in
   // RenderSetOptions::avatars order (the bars hold per avatar).

@@ -54,7 +54,7 @@ std::vector<PartModel> InstalledPartModels(const std::string& model, const Landm
 std::vector<PartModel> InstalledCnnPartModels(const std::string& model,
                                               const LandmarkScheme& scheme) {
   std::vector<PartModel> parts;
-  for (const std::string& region : SchemeRegionNames())
+  for (const std::string& region : scheme.regions)
     for (int stage = 1;; ++stage) {
       const std::string path = model + "." + region + ".cnn" + std::to_string(stage) + ".onnx";
       if (!fs::exists(path)) break;

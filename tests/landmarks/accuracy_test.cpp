@@ -1,8 +1,8 @@
 // The shipped image landmark model against the oracle on the held-out bench
 // sets (`avatar-eval bench-landmarks` defaults: 1,002 renders of all three
 // identities per distribution, seeds training does not use), for the default
-// detector (Haar + Kazemi in two passes + mouth part model, no Ceres
-// refinement): the
+// detector (Haar + Kazemi in two passes + mouth part model + the mouth's two
+// CNN stages, no Ceres refinement): the
 // issue-4 bar on the plausible distribution, issue 18's on the realistic one,
 // and on the random one a guard at the level reached, because issue 12's bar
 // there (mouth <= 2.0 px, all <= 2.0 px) is not met by this detector (see
@@ -55,17 +55,19 @@ TEST(LandmarkAccuracyTest, HeldOutBenchMeetsTheBar) {
 }
 
 // Issue 12: independent random, noisy and over-driven combinations. Its bar
-// (mouth <= 2.0, all <= 2.0 px) is NOT met: the shipped model reaches mouth
-// 4.01, all 2.74 px (10.17 / 6.33 before the mix). This guards that level
-// (+10%) until a detector that meets the bar replaces it.
+// (mouth <= 2.0, all <= 2.0 px) is NOT met: the shipped detector reaches
+// mouth 2.93, all 2.26 px (4.01 / 2.74 without the CNN stages, 10.17 / 6.33
+// before the mix). This guards that level (+10%) until a detector that meets
+// the bar replaces it.
 TEST(LandmarkAccuracyTest, RandomDistributionHoldsTheLevelReached) {
   const BenchLandmarksResult res = Bench(ExpressionDistribution::kRandom);
   const BenchDistribution& r = res.Of(ExpressionDistribution::kRandom);
   ASSERT_GE(r.frames, 1000);
   EXPECT_GE(r.found, 0.99 * r.frames);
   const BenchVariant& detector = Default(r, res.table);
-  EXPECT_LE(detector.rmse.at("mouth"), 4.4);
-  EXPECT_LE(detector.rmse.at("all"), 3.0);
+  EXPECT_LE(detector.rmse.at("mouth"), 3.2);
+  EXPECT_LE(detector.rmse.at("all"), 2.5);
+  EXPECT_GE(detector.closure_f1, 0.90);
 }
 
 // Issue 18: capture-like motion (the bar is on every built-in avatar; the

@@ -28,6 +28,8 @@ std::string Tmp(const std::string& name) {
 
 void Write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
+// The shipped stages: coarse (scale 2), then fine (scale 1).
+const std::string kCoarse = std::string(AE_ASSET_DIR) + "/landmarks/kazemi100.dat.mouth.cnn1.onnx";
 const std::string kModel = std::string(AE_ASSET_DIR) + "/landmarks/kazemi100.dat.mouth.cnn2.onnx";
 
 TEST(CnnPatch, CornerIsThePatchWhoseCentreIsNearestThePoint) {
@@ -147,31 +149,42 @@ TEST(CnnPartModel, ShippedModelRefinesTowardsTheOracleAndDoesNotDependOnThreads)
       s += std::pow(xy[2 * i] - oracle[2 * i], 2) + std::pow(xy[2 * i + 1] - oracle[2 * i + 1], 2);
     return std::sqrt(s / mouth.size());
   };
-  CnnPartModel model(kModel, mouth);
+  CnnPartModel coarse(kCoarse, mouth), model(kModel, mouth);
+  EXPECT_EQ(coarse.info().scale, 2);
   EXPECT_EQ(model.info().region, "mouth");
+  EXPECT_EQ(model.info().scale, 1);
   const int threads = cv::getNumThreads();
   cv::setNumThreads(1);
   std::vector<float> one = start;
+  ASSERT_TRUE(coarse.Fit(im, one.data()));
+  const double after_coarse = rmse(one);
   ASSERT_TRUE(model.Fit(im, one.data()));
   cv::setNumThreads(2);
   std::vector<float> two = start;
+  ASSERT_TRUE(coarse.Fit(im, two.data()));
   ASSERT_TRUE(model.Fit(im, two.data()));
   cv::setNumThreads(threads);
   EXPECT_EQ(one, two);  // bit for bit
-  EXPECT_LT(rmse(one), 0.5 * rmse(start)) << rmse(start) << " -> " << rmse(one);
+  EXPECT_LT(after_coarse, rmse(start));
+  EXPECT_LT(rmse(one), after_coarse);
+  EXPECT_LT(rmse(one), 0.5 * rmse(start))
+      << rmse(start) << " -> " << after_coarse << " -> " << rmse(one);
   // Points outside the part are not touched.
-  for (size_t i = 0; i < avatar.landmarks.size(); ++i)
-    if (avatar.landmarks[i].region != "mouth") {
-      EXPECT_EQ(one[2 * i], start[2 * i]);
-      EXPECT_EQ(one[2 * i + 1], start[2 * i + 1]);
-    }
+  for (size_t i = 0; i < avatar.landmarks.size(); ++i) {
+    if (avatar.landmarks[i].region == "mouth") continue;
+    EXPECT_EQ(one[2 * i], start[2 * i]);
+    EXPECT_EQ(one[2 * i + 1], start[2 * i + 1]);
+  }
   // A non-finite point: nothing changes.
   std::vector<float> bad = start;
   bad[2 * mouth[3]] = std::nanf("");
   std::vector<float> bad_copy = bad;
   EXPECT_FALSE(model.Fit(im, bad.data()));
-  for (size_t i = 0; i < bad.size(); ++i)
-    if (!std::isnan(bad_copy[i])) EXPECT_EQ(bad[i], bad_copy[i]);
+  for (size_t i = 0; i < bad.size(); ++i) {
+    if (!std::isnan(bad_copy[i])) {
+      EXPECT_EQ(bad[i], bad_copy[i]);
+    }
+  }
 }
 
 TEST(CnnPartModel, RefusesBrokenFilesWithTheirName) {

@@ -22,6 +22,10 @@ ae_add_test(NAME score_test SOURCES score_test.cpp LIBS ae_pipeline ae_metrics
   SLOW_CASES "ScoreJob.ResultsDoNotDependOnTheThreadCount")
 add_dependencies(score_test avatars demo_sequences landmark_model)
 
+# `landmark-crops`: the CNN stages' training patches on a few renders.
+ae_add_test(NAME landmark_crops_test SOURCES landmark_crops_test.cpp LIBS ae_pipeline)
+add_dependencies(landmark_crops_test avatars landmark_model)
+
 # The issue-5 bar on the demo test set (both detectors, ~25k frames): slow.
 ae_add_test(NAME score_bar_test SOURCES score_bar_test.cpp LIBS ae_pipeline ae_metrics LABEL slow)
 add_dependencies(score_bar_test avatars demo_sequences landmark_model)

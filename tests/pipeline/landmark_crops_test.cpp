@@ -1,0 +1,109 @@
+// `landmark-crops` (pipeline/landmark_crops_job.h): the CNN stages' training
+// patches, on a few renders of one built-in avatar.
+#include "pipeline/landmark_crops_job.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "decoder/error.h"
+#include "decoder/npy.h"
+
+namespace ae {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+LandmarkCropsOptions Small(const std::string& out) {
+  LandmarkCropsOptions o;
+  o.set.avatars = {"amara"};
+  o.set.frames_per_avatar = 2;
+  o.out = out;
+  o.quiet = true;
+  return o;
+}
+
+TEST(LandmarkCrops, WritesPatchesCentredOnTheEstimateDeterministically) {
+  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/landmark_crops";
+  fs::remove_all(dir);
+  const LandmarkCropsResult r = RunLandmarkCropsJob(Small(dir + "/a"));
+  ASSERT_EQ(r.renders, 2);
+  ASSERT_EQ(r.faces_missed, 0);
+  ASSERT_EQ(r.points, 32);  // the mouth of avatar-eval-100
+  // 2 renders x 2 (mirror) x (1 + 1 jittered copy) x 32 points.
+  ASSERT_EQ(r.patches, 2 * 2 * 2 * 32);
+  std::vector<size_t> shape;
+  const std::vector<unsigned char> patches = ReadNpyU8(dir + "/a/patches.npy", &shape);
+  EXPECT_EQ(shape, (std::vector<size_t>{256, 32, 32, 3}));
+  const NpyArray offsets = ReadNpy(dir + "/a/offsets.npy");
+  const NpyArray initial = ReadNpy(dir + "/a/initial.npy");
+  EXPECT_EQ(offsets.shape, (std::vector<size_t>{256, 2}));
+  EXPECT_EQ(initial.shape, (std::vector<size_t>{256, 2}));
+  const std::vector<int64_t> samples = ReadNpyI64(dir + "/a/samples.npy", &shape);
+  EXPECT_EQ(shape, (std::vector<size_t>{256, 7}));
+  const double half = 16.0;  // offsets are in units of P / 2 px
+  int at_estimate = 0;
+  for (size_t n = 0; n < 256; ++n) {
+    const int64_t* s = &samples[7 * n];
+    EXPECT_EQ(s[0], 0);
+    EXPECT_TRUE(s[3] == 0 || s[3] == 1);
+    EXPECT_TRUE(s[4] == 0 || s[4] == 1);
+    EXPECT_EQ(s[5], static_cast<int64_t>(n % 32));
+    if (s[4] != 0) continue;
+    // A patch at the estimate is centred on the pixel corner nearest it.
+    ++at_estimate;
+    EXPECT_LE(std::fabs(initial.data[2 * n]) * half, 0.5 + 1e-4);
+    EXPECT_LE(std::fabs(initial.data[2 * n + 1]) * half, 0.5 + 1e-4);
+    // The cascades are within a patch of the oracle on a near-neutral face.
+    EXPECT_LT(std::fabs(offsets.data[2 * n]), 1.0f);
+    EXPECT_LT(std::fabs(offsets.data[2 * n + 1]), 1.0f);
+  }
+  EXPECT_EQ(at_estimate, 128);
+  // Patches hold the face, not the zero padding.
+  double mean = 0;
+  for (unsigned char b : patches) mean += b;
+  EXPECT_GT(mean / patches.size(), 40.0);
+
+  RunLandmarkCropsJob(Small(dir + "/b"));
+  for (const char* f : {"patches.npy", "offsets.npy", "initial.npy", "samples.npy"})
+    EXPECT_EQ(Bytes(dir + "/a/" + f), Bytes(dir + "/b/" + f)) << f;
+}
+
+TEST(LandmarkCrops, RefusesBadOptionsAndLeavesNoOutput) {
+  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/landmark_crops_bad";
+  fs::remove_all(dir);
+  LandmarkCropsOptions o = Small(dir);
+  o.patch_size = 31;
+  EXPECT_NE(o.Validate().find("--patch-size = 31"), std::string::npos);
+  try {
+    RunLandmarkCropsJob(o);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kUsage);
+  }
+  o = Small(dir);
+  o.region = "cheeks";
+  try {
+    RunLandmarkCropsJob(o);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--region = 'cheeks'"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir + "/patches.npy"));
+  o = Small(dir);
+  o.scale = 9;
+  EXPECT_NE(o.Validate().find("--scale = 9"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ae
