@@ -77,9 +77,10 @@ class CnnPartModel {
   CnnPartModel(const CnnPartModel&) = delete;
   CnnPartModel& operator=(const CnnPartModel&) = delete;
 
-  // Refines the part's points of `xy` (L (x, y) pairs, image pixels). Leaves
-  // `xy` untouched and returns false when a point is not finite or the
-  // network returns a non-finite value.
+  // Refines the part's points of `xy` (L (x, y) pairs, image pixels). A pass
+  // whose input point or output is not finite changes nothing and ends the
+  // fit: false when that is the first pass (`xy` untouched), else true with
+  // the last complete pass's points.
   bool Fit(const Image& image, float* xy);
 
   const CnnPartInfo& info() const;
