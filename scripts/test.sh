@@ -10,4 +10,4 @@ cmake --build "$BUILD" -j"${JOBS:-2}"
 scripts/check-format.sh
 cd "$BUILD"
 ctest -L fast --output-on-failure -j"${JOBS:-2}"
-ctest -LE fast --output-on-failure
+ctest -LE fast --output-on-failure -j"${JOBS:-2}"
