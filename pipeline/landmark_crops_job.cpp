@@ -30,21 +30,6 @@ std::string LandmarkCropsOptions::Validate() const {
   return set.Validate();
 }
 
-namespace {
-
-// Pixel i <-> width - 1 - i; continuous x <-> width - x (render/image.h).
-void Mirror(const Image& im, Image* out) {
-  out->width = im.width;
-  out->height = im.height;
-  out->rgb.resize(im.rgb.size());
-  for (int y = 0; y < im.height; ++y)
-    for (int x = 0; x < im.width; ++x)
-      std::copy_n(&im.rgb[(static_cast<size_t>(y) * im.width + x) * 3], 3,
-                  &out->rgb[(static_cast<size_t>(y) * im.width + (im.width - 1 - x)) * 3]);
-}
-
-}  // namespace
-
 LandmarkCropsResult RunLandmarkCropsJob(const LandmarkCropsOptions& o) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
   using Clock = std::chrono::steady_clock;
@@ -127,14 +112,9 @@ LandmarkCropsResult RunLandmarkCropsJob(const LandmarkCropsOptions& o) {
     }
     add(r, *r.image, r.oracle_xy, r.oracle_visibility, 0);
     if (o.mirror) {
-      Mirror(*r.image, &flipped);
-      flipped_oracle.resize(2 * r.points);
-      flipped_vis.resize(r.points);
-      for (int i = 0; i < r.points; ++i) {
-        flipped_oracle[2 * mirror_map[i]] = static_cast<float>(r.image->width) - r.oracle_xy[2 * i];
-        flipped_oracle[2 * mirror_map[i] + 1] = r.oracle_xy[2 * i + 1];
-        flipped_vis[mirror_map[i]] = r.oracle_visibility[i];
-      }
+      MirrorImage(*r.image, &flipped);
+      MirrorLandmarks(r.oracle_xy, r.oracle_visibility, r.points, mirror_map, r.image->width,
+                      &flipped_oracle, &flipped_vis);
       add(r, flipped, flipped_oracle.data(), flipped_vis.data(), 1);
     }
     ++result.renders;

@@ -70,6 +70,29 @@ std::string JitterOptions::Validate() const {
   return "";
 }
 
+void MirrorImage(const Image& im, Image* out) {
+  out->width = im.width;
+  out->height = im.height;
+  out->rgb.resize(im.rgb.size());
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      std::copy_n(&im.rgb[(static_cast<size_t>(y) * im.width + x) * 3], 3,
+                  &out->rgb[(static_cast<size_t>(y) * im.width + (im.width - 1 - x)) * 3]);
+}
+
+void MirrorLandmarks(const float* xy, const uint8_t* vis, int points,
+                     const std::vector<int>& mirror_map, int width, std::vector<float>* xy_out,
+                     std::vector<uint8_t>* vis_out) {
+  xy_out->resize(2 * static_cast<size_t>(points));
+  if (vis && vis_out) vis_out->resize(points);
+  for (int i = 0; i < points; ++i) {
+    const int m = mirror_map[i];
+    (*xy_out)[2 * m] = static_cast<float>(width) - xy[2 * i];
+    (*xy_out)[2 * m + 1] = xy[2 * i + 1];
+    if (vis && vis_out) (*vis_out)[m] = vis[i];
+  }
+}
+
 std::string RenderSetOptions::Validate() const {
   if (avatars.empty()) return "avatars: at least one avatar is required";
   if (!anchors.anchors.empty() && avatars.size() != 1)
@@ -274,20 +297,9 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
         ++result.faces_missed;
       }
       if (o.mirror) {
-        const Image& im = *r.image;
-        flipped.width = im.width;
-        flipped.height = im.height;
-        flipped.rgb.resize(im.rgb.size());
-        for (int y = 0; y < im.height; ++y)
-          for (int x = 0; x < im.width; ++x)
-            std::copy_n(&im.rgb[(static_cast<size_t>(y) * im.width + x) * 3], 3,
-                        &flipped.rgb[(static_cast<size_t>(y) * im.width + (im.width - 1 - x)) * 3]);
-        // Continuous x maps to width - x (pixel i <-> width - 1 - i).
-        flipped_xy.resize(2 * r.points);
-        for (int i = 0; i < r.points; ++i) {
-          flipped_xy[2 * mirror_map[i]] = static_cast<float>(im.width) - r.oracle_xy[2 * i];
-          flipped_xy[2 * mirror_map[i] + 1] = r.oracle_xy[2 * i + 1];
-        }
+        MirrorImage(*r.image, &flipped);
+        MirrorLandmarks(r.oracle_xy, nullptr, r.points, mirror_map, r.image->width, &flipped_xy,
+                        nullptr);
         add_parts(flipped, flipped_xy.data());
         if (finder.Find(flipped, &box)) {
           trainer->AddSample(flipped, box, flipped_xy.data());

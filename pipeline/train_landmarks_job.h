@@ -89,6 +89,17 @@ struct LabelledRender {
 void ForEachLabelledRender(const RenderSetOptions& options,
                            const std::function<void(const LabelledRender&)>& fn);
 
+// The left-right mirror of a render: pixel i <-> width - 1 - i, so
+// continuous x <-> width - x (render/image.h). `out` is resized.
+void MirrorImage(const Image& image, Image* out);
+// Points (and optional visibility flags) of `points` landmarks mirrored
+// with the scheme's pairs swapped: landmark i moves to mirror_map[i]
+// (LandmarkScheme::MirrorMap), x to width - x. `xy_out` / `vis_out` are
+// resized; `vis`/`vis_out` may be null.
+void MirrorLandmarks(const float* xy, const uint8_t* vis, int points,
+                     const std::vector<int>& mirror_map, int width, std::vector<float>* xy_out,
+                     std::vector<uint8_t>* vis_out);
+
 struct TrainLandmarksOptions {
   RenderSetOptions set;  // the training renders
   KazemiTrainOptions train;
