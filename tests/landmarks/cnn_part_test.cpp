@@ -15,6 +15,7 @@
 #include "landmarks/oracle.h"
 #include "landmarks/srgb8.h"
 #include "render/renderer.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -22,8 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Tmp(const std::string& name) {
-  fs::create_directories(AE_TEST_TMP_DIR);
-  return std::string(AE_TEST_TMP_DIR) + "/" + name;
+  static const std::string dir = test::FreshTmpDir("cnn_part");
+  return dir + "/" + name;
 }
 
 void Write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
@@ -188,16 +189,12 @@ TEST(CnnPartModel, ShippedModelRefinesTowardsTheOracleAndDoesNotDependOnThreads)
 }
 
 TEST(CnnPartModel, RefusesBrokenFilesWithTheirName) {
-  const std::string dir = Tmp("cnn_broken");
-  fs::create_directories(dir);
+  const std::string dir = test::FreshTmpDir("cnn_broken");
   const std::string onnx = dir + "/m.mouth.cnn1.onnx";
   // A truncated network.
-  {
-    std::ifstream in(kModel, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::ofstream(onnx, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
-    fs::copy_file(kModel + ".json", onnx + ".json", fs::copy_options::overwrite_existing);
-  }
+  const std::string bytes = test::ReadWholeFile(kModel);
+  std::ofstream(onnx, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+  fs::copy_file(kModel + ".json", onnx + ".json", fs::copy_options::overwrite_existing);
   std::vector<int> idx(32);
   for (int i = 0; i < 32; ++i) idx[i] = i;
   try {

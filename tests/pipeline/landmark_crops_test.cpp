@@ -4,25 +4,17 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "decoder/error.h"
 #include "decoder/npy.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Bytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 LandmarkCropsOptions Small(const std::string& out) {
   LandmarkCropsOptions o;
@@ -34,8 +26,7 @@ LandmarkCropsOptions Small(const std::string& out) {
 }
 
 TEST(LandmarkCrops, WritesPatchesCentredOnTheEstimateDeterministically) {
-  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/landmark_crops";
-  fs::remove_all(dir);
+  const std::string dir = test::FreshTmpDir("landmark_crops");
   const LandmarkCropsResult r = RunLandmarkCropsJob(Small(dir + "/a"));
   ASSERT_EQ(r.renders, 2);
   ASSERT_EQ(r.faces_missed, 0);
@@ -76,12 +67,11 @@ TEST(LandmarkCrops, WritesPatchesCentredOnTheEstimateDeterministically) {
 
   RunLandmarkCropsJob(Small(dir + "/b"));
   for (const char* f : {"patches.npy", "offsets.npy", "initial.npy", "samples.npy"})
-    EXPECT_EQ(Bytes(dir + "/a/" + f), Bytes(dir + "/b/" + f)) << f;
+    EXPECT_EQ(test::ReadWholeFile(dir + "/a/" + f), test::ReadWholeFile(dir + "/b/" + f)) << f;
 }
 
 TEST(LandmarkCrops, RefusesBadOptionsAndLeavesNoOutput) {
-  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/landmark_crops_bad";
-  fs::remove_all(dir);
+  const std::string dir = test::FreshTmpDir("landmark_crops_bad") + "/out";
   LandmarkCropsOptions o = Small(dir);
   o.patch_size = 31;
   EXPECT_NE(o.Validate().find("--patch-size = 31"), std::string::npos);
