@@ -90,6 +90,7 @@ struct CnnPartModel::Impl {
   cv::dnn::Net net;
   std::vector<uint8_t> patches;
   std::vector<int> corners;
+  cv::Mat blob;  // (K, 3, P, P) float input, reused by every Fit
 };
 
 CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& indices)
@@ -124,6 +125,7 @@ CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& ind
     throw InputError(model + ": the network does not run on a (" + std::to_string(k) + ", 3, " +
                      std::to_string(p) + ", " + std::to_string(p) + ") input: " + m);
   }
+  impl_->blob.create(std::vector<int>{k, 3, p, p}, CV_32F);
   if (out.dims != 2 || out.size[0] != k || out.size[1] != 2 * k)
     throw InputError(model + ": output has " + std::to_string(out.total()) + " values, expected (" +
                      std::to_string(k) + ", " + std::to_string(2 * k) + ") for region " +
@@ -148,7 +150,7 @@ bool CnnPartModel::Fit(const Image& image, float* xy) {
         return any;
       AppendCnnPatch(image, corner[2 * i], corner[2 * i + 1], p, scale, &impl_->patches);
     }
-    cv::Mat blob(std::vector<int>{k, 3, p, p}, CV_32F);
+    cv::Mat& blob = impl_->blob;
     float* b = blob.ptr<float>();
     const size_t plane = static_cast<size_t>(p) * p;
     for (int i = 0; i < k; ++i) {
