@@ -9,6 +9,11 @@ find_package(draco REQUIRED)
 # OBJ template meshes (Debian libtinyobjloader-dev), the double-precision
 # build so coordinates parse to the nearest double before our float cast.
 find_package(tinyobjloader REQUIRED)
+# Neural avatars: OpenCV dnn runs the ONNX decoder; the ONNX project's own
+# protobuf classes (Debian libonnx-dev) read what the file declares (opset,
+# input and output shapes), which OpenCV does not expose.
+find_package(Protobuf REQUIRED)
+find_package(ONNX REQUIRED)
 # Debian's libdraco (shared and static) carries its own copy of tinygltf, a
 # different version whose symbols would replace libtinygltf's in our
 # binaries. So Draco lives in a small shared library of ours that links
@@ -35,9 +40,14 @@ add_library(ae_decoder
   ply_reader.cpp
   template_mesh.cpp
   vertex_normals.cpp
+  neural/neural_avatar.cpp
+  neural/neural_model.cpp
+  neural/neural_network.cpp
+  neural/onnx_info.cpp
 )
 target_link_libraries(ae_decoder
   PUBLIC ae_root glm::glm
   PRIVATE ae_warnings TinyGLTF::TinyGLTF OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
           PkgConfig::LIBZIP
-          meshoptimizer::meshoptimizer ae_draco tinyobjloader::tinyobjloader_double)
+          meshoptimizer::meshoptimizer ae_draco tinyobjloader::tinyobjloader_double
+          ${OpenCV_LIBS} onnx_proto)

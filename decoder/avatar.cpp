@@ -1,5 +1,7 @@
 #include "decoder/avatar.h"
 
+#include "decoder/neural/neural_model.h"
+
 namespace ae {
 
 int Avatar::coefficient_index(const std::string& name) const {
@@ -11,6 +13,8 @@ int Avatar::coefficient_index(const std::string& name) const {
 
 std::vector<float> Avatar::NeutralCoefficients() const {
   if (coefficient_kind == CoefficientKind::kPositions) return template_coefficients;
+  if (coefficient_kind == CoefficientKind::kNeural && neural && !neural->neutral.empty())
+    return neural->neutral;
   return std::vector<float>(coefficient_names.size(), 0.0f);
 }
 

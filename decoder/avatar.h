@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -85,9 +86,12 @@ struct TextureBasisLayer {
   std::vector<float> delta;                   // width * height * 3, linear RGB
 };
 
-// What an avatar's coefficients are: morph-target weights (glTF avatars) or
-// vertex positions (template meshes, decoder/template_mesh.h).
-enum class CoefficientKind { kWeights, kPositions };
+// What an avatar's coefficients are: morph-target weights (glTF avatars),
+// vertex positions (template meshes, decoder/template_mesh.h) or a neural
+// decoder's latent code (decoder/neural/neural_avatar.h).
+enum class CoefficientKind { kWeights, kPositions, kNeural };
+
+struct NeuralModel;  // decoder/neural/neural_model.h
 
 struct Avatar {
   std::string source;  // file path it was loaded from
@@ -129,8 +133,13 @@ struct Avatar {
   // kPositions: the template's own positions (3 V, file units and frame).
   std::vector<float> template_coefficients;
 
+  // kNeural: the descriptor and the ONNX file's declarations; the Decoder
+  // runs the network. Shared, read-only: copies of the Avatar share it.
+  std::shared_ptr<const NeuralModel> neural;
+
   // The coefficients of the neutral face: all zero for weights, the
-  // template's positions for kPositions (coefficient_count() values).
+  // template's positions for kPositions, the descriptor's neutral code (or
+  // zeros) for kNeural (coefficient_count() values).
   std::vector<float> NeutralCoefficients() const;
 
   int coefficient_count() const { return static_cast<int>(coefficient_names.size()); }

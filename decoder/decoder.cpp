@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "decoder/error.h"
+#include "decoder/neural/neural_network.h"
 #include "decoder/vertex_normals.h"
 
 namespace ae {
@@ -70,10 +71,12 @@ Decoder::Decoder(const Avatar& avatar) : avatar_(avatar) {
     if (used[t]) basis_textures_.push_back(static_cast<int>(t));
   if (avatar.lip_contact)
     lip_contact_.emplace(*avatar.lip_contact, avatar.positions, avatar.indices);
+  if (avatar.coefficient_kind == CoefficientKind::kNeural)
+    network_ = std::make_shared<const NeuralNetwork>(avatar);
 }
 
-void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std::string& context,
-                     long frame_index) const {
+void Decoder::CheckCoefficients(const float* weights, size_t count, const std::string& context,
+                                long frame_index) const {
   const size_t d = avatar_.coefficient_names.size();
   if (count != d)
     throw InputError(FramePrefix(context, frame_index) + ": " + std::to_string(count) +
@@ -84,7 +87,16 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
                        avatar_.coefficient_names[c] + "'): value " + std::to_string(weights[c]) +
                        " is not finite");
   }
+}
 
+void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std::string& context,
+                     long frame_index) const {
+  if (network_) {
+    DecodeBatch(weights, count, 1, frame, context, frame_index);
+    return;
+  }
+  CheckCoefficients(weights, count, context, frame_index);
+  const size_t d = count;
   if (avatar_.coefficient_kind == CoefficientKind::kPositions) {
     DecodePositions(weights, frame);
     return;
@@ -169,6 +181,21 @@ void Decoder::DecodePositions(const float* coords, Frame* frame) const {
   }
   AreaWeightedNormals(frame->positions, avatar_.indices, avatar_.normals, &frame->normals);
 }
+
+void Decoder::DecodeBatch(const float* weights, size_t count, int n, Frame* frames,
+                          const std::string& context, long first_frame) const {
+  auto index = [&](int i) { return first_frame < 0 ? -1L : first_frame + i; };
+  if (!network_) {
+    for (int i = 0; i < n; ++i) Decode(weights + i * count, count, &frames[i], context, index(i));
+    return;
+  }
+  for (int i = 0; i < n; ++i) CheckCoefficients(weights + i * count, count, context, index(i));
+  network_->Decode(weights, n, frames, context, first_frame);
+  if (lip_contact_)
+    for (int i = 0; i < n; ++i) lip_contact_->Apply(&frames[i].positions, &frames[i].normals);
+}
+
+int Decoder::preferred_batch() const { return network_ ? network_->batch() : 1; }
 
 Frame Decoder::Decode(const std::vector<float>& weights) const {
   Frame f;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,8 +13,12 @@
 
 namespace ae {
 
+class NeuralNetwork;  // decoder/neural/neural_network.h
+
 // Stateless apart from precomputed indices: one Decoder may serve several
-// threads, each decoding into its own Frame.
+// threads, each decoding into its own Frame. For a neural avatar the
+// Decoder holds the imported network, whose calls are serialised: give each
+// thread its own Decoder to decode in parallel (copies share the network).
 class Decoder {
  public:
   // Keeps a reference: `avatar` must outlive the decoder.
@@ -44,11 +49,26 @@ class Decoder {
 
   Frame Decode(const std::vector<float>& weights) const;
 
+  // Decodes `n` frames whose coefficients are consecutive rows of `count`
+  // values, into frames[0 .. n): the same bytes as n calls of Decode (frame
+  // indices first_frame, first_frame + 1, ...). A neural avatar's network
+  // runs on batches of up to preferred_batch() rows; other avatars decode
+  // frame by frame.
+  void DecodeBatch(const float* weights, size_t count, int n, Frame* frames,
+                   const std::string& context = "coefficients", long first_frame = -1) const;
+
+  // How many frames a DecodeBatch call should carry to run at full speed:
+  // the network's batch for a neural avatar, else 1.
+  int preferred_batch() const;
+
   const Avatar& avatar() const { return avatar_; }
 
  private:
   // The kPositions decode of `coords` (3 V values, already checked finite).
   void DecodePositions(const float* coords, Frame* frame) const;
+  // Count and finiteness of one frame's coefficients.
+  void CheckCoefficients(const float* weights, size_t count, const std::string& context,
+                         long frame_index) const;
 
   const Avatar& avatar_;
   // Basis layer indices per coefficient, ascending.
@@ -56,6 +76,7 @@ class Decoder {
   // Textures some basis layer changes (and that have pixels), ascending.
   std::vector<int> basis_textures_;
   std::optional<LipContactStep> lip_contact_;
+  std::shared_ptr<const NeuralNetwork> network_;  // kNeural only
 };
 
 }  // namespace ae

@@ -27,6 +27,8 @@
 #include "decoder/error.h"
 #include "decoder/gltf_draco.h"
 #include "decoder/gltf_meshopt.h"
+#include "decoder/neural/neural_avatar.h"
+#include "decoder/neural/neural_model.h"
 #include "decoder/template_mesh.h"
 #include "decoder/texture_basis.h"
 #include "decoder/texture_transform.h"
@@ -1841,6 +1843,7 @@ class Loader {
 }  // namespace
 
 Avatar LoadAvatar(const std::string& path, const LoadOptions& options) {
+  if (IsNeuralAvatarPath(path)) return LoadNeuralAvatar(path, options);
   if (IsTemplateMeshPath(path)) {
     TemplateOptions t;
     t.descriptor = options.avatar_descriptor;
@@ -1850,7 +1853,8 @@ Avatar LoadAvatar(const std::string& path, const LoadOptions& options) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".gltf" && ext != ".glb")
     throw InputError(path + ": avatar file extension '" + ext +
-                     "': expected .gltf, .glb (glTF 2.0), .obj or .ply (template mesh)");
+                     "': expected .gltf, .glb (glTF 2.0), .obj or .ply (template mesh) or .json "
+                     "(neural avatar)");
   return Loader(path, options).Load();
 }
 

@@ -28,8 +28,10 @@ struct LoadOptions {
 // e.g. "head.gltf: meshes[0].primitives[1].attributes.POSITION (accessors[4]): type VEC2,
 // expected VEC3". Loading is single-threaded and deterministic.
 // A path ending in .obj or .ply (any case) is a template mesh and loads with
-// LoadTemplateAvatar (decoder/template_mesh.h); any extension other than
-// .gltf, .glb, .obj and .ply is a kInput error naming it.
+// LoadTemplateAvatar (decoder/template_mesh.h), one ending in .json is a
+// neural avatar's descriptor and loads with LoadNeuralAvatar
+// (decoder/neural/neural_avatar.h); any other extension than .gltf, .glb,
+// .obj, .ply and .json is a kInput error naming it.
 Avatar LoadAvatar(const std::string& path, const LoadOptions& options = {});
 
 }  // namespace ae

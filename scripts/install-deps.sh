@@ -19,6 +19,7 @@ PACKAGES=(
   libmeshoptimizer-dev libdraco-dev gltfpack draco
   libtinyobjloader-dev
   libnanoflann-dev
+  libonnx-dev libprotobuf-dev python3-onnx
 )
 
 missing=()

@@ -20,3 +20,8 @@ ae_add_test(NAME lip_contact_test SOURCES lip_contact_test.cpp
   LIBS ae_decoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json LABEL fast)
 # Template meshes (OBJ, PLY; NumPy- and Blender-style files) for vertex models.
 ae_add_test(NAME template_mesh_test SOURCES template_mesh_test.cpp LIBS ae_decoder LABEL fast)
+# Neural avatars: ONNX decoders written by python3-onnx at test time
+# (write_onnx_decoders.py); the linear-model copy renders, so it is slow.
+ae_add_test(NAME neural_decoder_test SOURCES neural_decoder_test.cpp
+  LIBS ae_decoder ae_render ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+  SLOW_CASES "NeuralAvatar.AnOnnxCopyOfTheLinearModelMatchesTheGltfDecoder")

@@ -1,0 +1,153 @@
+#!/usr/bin/env python3
+"""ONNX decoders for the neural-avatar tests, written with python3-onnx.
+
+  write_onnx_decoders.py linear DIR   # DIR/linear.onnx from the .npy files the
+                                      # test wrote (a built-in avatar's linear
+                                      # model: MatMul + Add, texture basis
+                                      # layers padded into one rectangle)
+  write_onnx_decoders.py toy DIR V C  # small decoders for the error cases
+
+linear: code (N, C) -> verts (N, 3V) = code @ dpos + x0,
+        nrm (N, 3V) = code @ dnrm + n0,
+        tex (N, H, W, 3) = tex0 + sum over layers l of
+            Pad(Reshape(code[:, c_l] @ delta_l, (N, h_l, w_l, 3)))
+        over the union rectangle of the layers (tex.json).
+"""
+import json
+import os
+import sys
+
+import numpy as np
+import onnx
+from onnx import TensorProto, helper, numpy_helper
+
+OPSET = 11
+
+
+def const(name, array):
+    return numpy_helper.from_array(np.ascontiguousarray(array), name)
+
+
+def save(graph, path):
+    model = helper.make_model(graph, producer_name="avatar-eval tests",
+                              opset_imports=[helper.make_opsetid("", OPSET)])
+    model.ir_version = 7
+    onnx.checker.check_model(model)
+    onnx.save(model, path)
+
+
+def linear(d):
+    # Constants broadcast over the batch are given without a batch axis:
+    # OpenCV 4.6 does not broadcast a (1, K) constant over N > 1 rows.
+    x0 = np.load(os.path.join(d, "x0.npy")).reshape(-1).astype(np.float32)
+    dpos = np.load(os.path.join(d, "dpos.npy")).astype(np.float32)
+    n0 = np.load(os.path.join(d, "n0.npy")).reshape(-1).astype(np.float32)
+    dnrm = np.load(os.path.join(d, "dnrm.npy")).astype(np.float32)
+    c = dpos.shape[0]
+    with open(os.path.join(d, "tex.json")) as f:
+        tex = json.load(f)
+    X0, Y0, W, H = tex["union"]
+    tex0 = np.load(os.path.join(d, "tex0.npy")).astype(np.float32).reshape(H, W, 3)
+    nodes, inits = [], [const("dpos", dpos), const("x0", x0), const("dnrm", dnrm),
+                        const("n0", n0), const("tex0", tex0)]
+    nodes += [helper.make_node("MatMul", ["code", "dpos"], ["vmul"]),
+              helper.make_node("Add", ["vmul", "x0"], ["verts"]),
+              helper.make_node("MatMul", ["code", "dnrm"], ["nmul"]),
+              helper.make_node("Add", ["nmul", "n0"], ["nrm"])]
+    acc = None
+    for i, l in enumerate(tex["layers"]):
+        x, y, w, h, k = l["x0"], l["y0"], l["width"], l["height"], l["coefficient"]
+        delta = np.load(os.path.join(d, l["file"])).astype(np.float32).reshape(1, h * w * 3)
+        p = "l%d_" % i
+        inits += [const(p + "delta", delta),
+                  const(p + "starts", np.array([k], np.int64)),
+                  const(p + "ends", np.array([k + 1], np.int64)),
+                  const(p + "axes", np.array([1], np.int64)),
+                  const(p + "shape", np.array([-1, h, w, 3], np.int64)),
+                  const(p + "pads", np.array([0, y - Y0, x - X0, 0,
+                                              0, Y0 + H - y - h, X0 + W - x - w, 0], np.int64))]
+        nodes += [helper.make_node("Slice", ["code", p + "starts", p + "ends", p + "axes"],
+                                   [p + "w"]),
+                  helper.make_node("MatMul", [p + "w", p + "delta"], [p + "mul"]),
+                  helper.make_node("Reshape", [p + "mul", p + "shape"], [p + "rect"]),
+                  helper.make_node("Pad", [p + "rect", p + "pads"], [p + "full"])]
+        if acc is None:
+            acc = p + "full"
+        else:
+            nodes.append(helper.make_node("Add", [acc, p + "full"], [p + "sum"]))
+            acc = p + "sum"
+    nodes.append(helper.make_node("Add", [acc, "tex0"], ["tex"]))
+    graph = helper.make_graph(
+        nodes, "linear_decoder",
+        [helper.make_tensor_value_info("code", TensorProto.FLOAT, ["N", c])],
+        [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", x0.shape[0]]),
+         helper.make_tensor_value_info("nrm", TensorProto.FLOAT, ["N", n0.shape[0]]),
+         helper.make_tensor_value_info("tex", TensorProto.FLOAT, ["N", H, W, 3])],
+        inits)
+    save(graph, os.path.join(d, "linear.onnx"))
+
+
+def toy(d, v, c):
+    """Offsets decoders on a template of V vertices with C coefficients."""
+    rng = np.random.default_rng(7)
+    w = (rng.standard_normal((c, 3 * v)) * 1e-3).astype(np.float32)
+    np.save(os.path.join(d, "w.npy"), w)
+    code = helper.make_tensor_value_info("code", TensorProto.FLOAT, ["N", c])
+
+    def offsets(name, out_width, extra_nodes=(), out="verts", extra_inits=()):
+        ww = w[:, :out_width]
+        nodes = [helper.make_node("MatMul", ["code", "w"], ["mm"])] + list(extra_nodes)
+        if not extra_nodes:
+            nodes[0].output[0] = out
+        graph = helper.make_graph(
+            nodes, name, [code],
+            [helper.make_tensor_value_info(out, TensorProto.FLOAT, ["N", out_width])],
+            [const("w", ww)] + list(extra_inits))
+        save(graph, os.path.join(d, name + ".onnx"))
+
+    # Exact offsets decoder: verts = code @ w.
+    offsets("offsets", 3 * v)
+    # One vertex short.
+    offsets("short", 3 * v - 3)
+    # NaN where code @ w + 1 < 0: sqrt of it (a frame with a large negative
+    # code gives NaN, a small code does not). OpenCV folds the Add into the
+    # MatMul's bias; a constant after the Sqrt would not broadcast over N > 1.
+    offsets("nan", 3 * v,
+            [helper.make_node("Add", ["mm", "one"], ["shifted"]),
+             helper.make_node("Sqrt", ["shifted"], ["verts"])],
+            extra_inits=[const("one", np.ones(3 * v, np.float32))])
+    # verts = code @ w + b with b of shape (1, 3V): OpenCV 4.6 runs it on one
+    # row but does not broadcast b over N > 1.
+    offsets("batch_one", 3 * v,
+            [helper.make_node("Add", ["mm", "b"], ["verts"])],
+            extra_inits=[const("b", np.zeros((1, 3 * v), np.float32))])
+    # A texture (N, 3, 4, 8) in [-1, 1] (sRGB-encoded) beside the offsets:
+    # tex = code @ t, t = 0.25 for coefficient 0 and -0.5 for the others.
+    t = np.full((c, 3 * 4 * 8), -0.5, np.float32)
+    t[0] = 0.25
+    nodes = [helper.make_node("MatMul", ["code", "w"], ["verts"]),
+             helper.make_node("MatMul", ["code", "t"], ["tflat"]),
+             helper.make_node("Reshape", ["tflat", "tshape"], ["tex"])]
+    graph = helper.make_graph(
+        nodes, "textured", [code],
+        [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", 3 * v]),
+         helper.make_tensor_value_info("tex", TensorProto.FLOAT, ["N", 3, 4, 8])],
+        [const("w", w), const("t", t), const("tshape", np.array([-1, 3, 4, 8], np.int64))])
+    save(graph, os.path.join(d, "textured.onnx"))
+    # An operator OpenCV 4.6 has no layer for, in front of the same MatMul.
+    nodes = [helper.make_node("MatMul", ["code", "w"], ["mm"]),
+             helper.make_node("Hardmax", ["mm"], ["verts"], axis=1)]
+    graph = helper.make_graph(
+        nodes, "unsupported", [code],
+        [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", 3 * v])],
+        [const("w", w)])
+    save(graph, os.path.join(d, "unsupported.onnx"))
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "linear":
+        linear(sys.argv[2])
+    elif sys.argv[1] == "toy":
+        toy(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))
+    else:
+        sys.exit("usage: write_onnx_decoders.py linear DIR | toy DIR V C")
