@@ -1,5 +1,7 @@
 #include "landmarks/anchors.h"
 
+#include "decoder/neural/neural_model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -213,8 +215,10 @@ AvatarLandmarks ParseAnchorsFile(const std::string& json_text, const std::string
   return r;
 }
 
-AvatarLandmarks ResolveAvatarLandmarks(const std::string& avatar_path, const Avatar& avatar,
+AvatarLandmarks ResolveAvatarLandmarks(const std::string& given_path, const Avatar& avatar,
                                        const AnchorOptions& o) {
+  // A neural avatar's anchors are its template's (same topology).
+  const std::string& avatar_path = avatar.neural ? avatar.neural->template_path : given_path;
   const std::string wanted = WantedSchemeName(o);
   const auto check = [&](AvatarLandmarks r) {
     if (!wanted.empty() && r.scheme.name != wanted)

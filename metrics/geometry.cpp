@@ -1,5 +1,7 @@
 #include "metrics/geometry.h"
 
+#include "decoder/neural/neural_model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -354,9 +356,11 @@ GeometryRegions ParseFrom(const std::string& json_text, const std::string& sourc
 
 }  // namespace
 
-GeometryRegions LoadGeometryRegions(const std::string& avatar_path, const std::string& file,
+GeometryRegions LoadGeometryRegions(const std::string& given_path, const std::string& file,
                                     const Avatar& avatar,
                                     const std::vector<LandmarkAnchor>& own_anchors) {
+  // A neural avatar's vertex sets are its template's (same topology).
+  const std::string& avatar_path = avatar.neural ? avatar.neural->template_path : given_path;
   const std::vector<LandmarkAnchor>& split = RuleAnchors(avatar, own_anchors, {"eyes", "nose"}, 1);
   namespace fs = std::filesystem;
   std::string path = file;

@@ -1,5 +1,7 @@
 #include "pipeline/model_provenance.h"
 
+#include "decoder/neural/neural_model.h"
+
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
@@ -40,6 +42,12 @@ std::string AvatarContentHash(const std::string& avatar_path) {
   std::vector<fs::path> files = {path};
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (IsNeuralAvatarPath(avatar_path)) {
+    // A neural avatar: its descriptor, the ONNX decoder and the template.
+    const NeuralModel m = ReadNeuralModel(avatar_path);
+    return Fnv64Hex(path.filename().string() + ":" + HashFile(avatar_path) + ";decoder:" +
+                    HashFile(m.decoder_path) + ";template:" + AvatarContentHash(m.template_path));
+  }
   if (ext == ".gltf") {
     std::ifstream in(avatar_path);
     if (!in) throw IoError(avatar_path + ": cannot open");

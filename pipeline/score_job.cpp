@@ -21,6 +21,7 @@
 #include "decoder/decoder.h"
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
+#include "decoder/neural/neural_model.h"
 #include "landmarks/detector.h"
 #include "landmarks/landmarks.h"
 #include "landmarks/oracle.h"
@@ -31,6 +32,7 @@
 #include "pipeline/frame_landmarks.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/landmarks_job.h"
+#include "pipeline/model_provenance.h"
 #include "pipeline/progress.h"
 #include "pipeline/sequence.h"
 #include "pipeline/staged_output.h"
@@ -88,6 +90,8 @@ std::string AvatarHash(const std::string& gltf_path, const AvatarLandmarks& land
   all += "scheme:" + HashFile(landmarks.scheme_path);
   if (!landmarks.anchors_path.empty()) all += ";anchors:" + HashFile(landmarks.anchors_path);
   if (!descriptor.empty()) all += ";descriptor:" + HashFile(descriptor);
+  // A neural avatar's template and decoder may live in other folders.
+  if (IsNeuralAvatarPath(gltf_path)) all += ";neural:" + AvatarContentHash(gltf_path);
   return Hex16(Fnv1a(all));
 }
 
@@ -208,27 +212,32 @@ Setup Load(const ScoreJobOptions& o, bool need_pred) {
   return s;
 }
 
-// One frame worker: its own frames, renderer and detector (neither is
-// thread-safe), sharing the read-only Setup.
+// One frame worker: its own decoder, frames, renderer and detector (none is
+// thread-safe), sharing the read-only Setup. It decodes preferred_batch()
+// frames at a time (a neural avatar's network runs on batches; 1 for the
+// others).
 struct Worker {
   explicit Worker(Setup& s)
       : decoder(s.avatar),
         renderer(s.avatar, s.render),
         landmarker(s.method),
+        gt_frames(decoder.preferred_batch()),
+        pred_frames(decoder.preferred_batch()),
         dynamics(s.geometry.upper_face) {}
   Decoder decoder;
   Renderer renderer;
   FrameLandmarker landmarker;
-  Frame gt_frame, pred_frame;
+  std::vector<Frame> gt_frames, pred_frames;
   Image image;
   UpperFaceDynamics dynamics;
   ScoreTimings time;  // sums, ms
 };
 
-// Decodes frame t of `seq` into `frame`.
-void DecodeInto(Worker& w, const NpyArray& seq, const std::string& context, long t, Frame* frame) {
+// Decodes frames t .. t + n - 1 of `seq` into frames[0 .. n).
+void DecodeInto(Worker& w, const NpyArray& seq, const std::string& context, long t, int n,
+                Frame* frames) {
   const size_t d = seq.cols();
-  w.decoder.Decode(seq.data.data() + static_cast<size_t>(t) * d, d, frame, context, t);
+  w.decoder.DecodeBatch(seq.data.data() + static_cast<size_t>(t) * d, d, n, frames, context, t);
 }
 
 std::string CacheEntryDir(const ScoreJobOptions& o, const Setup& s) {
@@ -299,7 +308,10 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
   std::vector<std::unique_ptr<Worker>> pool;
   for (int i = 0; i < workers; ++i) pool.push_back(std::make_unique<Worker>(s));
 
-  constexpr long kChunk = 4;
+  // Chunks of frames, cut at multiples of the chunk size from the window's
+  // start whatever the thread count; decode batches within them likewise.
+  const int batch = pool[0]->decoder.preferred_batch();
+  const long chunk = std::max<long>(4, batch);
   std::atomic<long> next{0}, done{0};
   std::atomic<bool> failed{false};
   std::mutex error_mutex;
@@ -310,50 +322,57 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
     std::vector<float> pxy(2 * L);
     std::vector<uint8_t> pvis(L);
     while (!failed.load()) {
-      const long c0 = next.fetch_add(kChunk);
+      const long c0 = next.fetch_add(chunk);
       if (c0 >= n) break;
-      for (long i = c0; i < std::min(n, c0 + kChunk); ++i) {
-        const long t = s.begin + i;
+      const long c1 = std::min(n, c0 + chunk);
+      for (long b0 = c0; b0 < c1; b0 += batch) {
+        const int k = static_cast<int>(std::min<long>(batch, c1 - b0));
+        long t = s.begin + b0;  // the frame an error is ordered by
         try {
           auto t0 = Clock::now();
-          DecodeInto(w, s.gt, o.gt, t, &w.gt_frame);
+          DecodeInto(w, s.gt, o.gt, t, k, w.gt_frames.data());
+          if (score_pred) DecodeInto(w, s.pred, o.pred, t, k, w.pred_frames.data());
           w.time.decode_ms += MsSince(t0);
-          float* gxy = gt_lm->frame_xy(static_cast<int>(i));
-          uint8_t* gvis = gt_lm->frame_visibility(static_cast<int>(i));
-          if (!gt_cached) {
-            t0 = Clock::now();
-            if (image)
-              w.renderer.Render(w.gt_frame, &w.image);
-            else
-              w.renderer.Update(w.gt_frame);
-            w.time.render_ms += MsSince(t0);
-            t0 = Clock::now();
-            gt_lm->found[i] =
-                w.landmarker.Run(s.avatar, w.gt_frame, w.renderer, w.image, L, gxy, gvis) ? 1 : 0;
-            w.time.detect_ms += MsSince(t0);
-          }
-          if (score_pred) {
-            t0 = Clock::now();
-            DecodeInto(w, s.pred, o.pred, t, &w.pred_frame);
-            w.time.decode_ms += MsSince(t0);
-            t0 = Clock::now();
-            if (image)
-              w.renderer.Render(w.pred_frame, &w.image);
-            else
-              w.renderer.Update(w.pred_frame);
-            w.time.render_ms += MsSince(t0);
-            t0 = Clock::now();
-            const bool found = w.landmarker.Run(s.avatar, w.pred_frame, w.renderer, w.image, L,
-                                                pxy.data(), pvis.data());
-            w.time.detect_ms += MsSince(t0);
-            t0 = Clock::now();
-            FrameRecord& r = out.records[i];
-            LandmarkFrame g{gxy, gvis, gt_lm->found[i] != 0};
-            LandmarkFrame p{pxy.data(), pvis.data(), found};
-            ScoreLandmarkFrame(s.regions, g, p, o.closure_threshold_px, &r);
-            ScoreGeometryFrame(s.geometry, w.gt_frame.positions, w.pred_frame.positions, &r);
-            w.dynamics.AddFrame(s.avatar.positions, w.gt_frame.positions, w.pred_frame.positions);
-            w.time.metrics_ms += MsSince(t0);
+          for (int j = 0; j < k; ++j) {
+            const long i = b0 + j;
+            t = s.begin + i;
+            Frame& gt_frame = w.gt_frames[j];
+            Frame& pred_frame = w.pred_frames[j];
+            float* gxy = gt_lm->frame_xy(static_cast<int>(i));
+            uint8_t* gvis = gt_lm->frame_visibility(static_cast<int>(i));
+            if (!gt_cached) {
+              t0 = Clock::now();
+              if (image)
+                w.renderer.Render(gt_frame, &w.image);
+              else
+                w.renderer.Update(gt_frame);
+              w.time.render_ms += MsSince(t0);
+              t0 = Clock::now();
+              gt_lm->found[i] =
+                  w.landmarker.Run(s.avatar, gt_frame, w.renderer, w.image, L, gxy, gvis) ? 1 : 0;
+              w.time.detect_ms += MsSince(t0);
+            }
+            if (score_pred) {
+              t0 = Clock::now();
+              if (image)
+                w.renderer.Render(pred_frame, &w.image);
+              else
+                w.renderer.Update(pred_frame);
+              w.time.render_ms += MsSince(t0);
+              t0 = Clock::now();
+              const bool found = w.landmarker.Run(s.avatar, pred_frame, w.renderer, w.image, L,
+                                                  pxy.data(), pvis.data());
+              w.time.detect_ms += MsSince(t0);
+              t0 = Clock::now();
+              FrameRecord& r = out.records[i];
+              LandmarkFrame g{gxy, gvis, gt_lm->found[i] != 0};
+              LandmarkFrame p{pxy.data(), pvis.data(), found};
+              ScoreLandmarkFrame(s.regions, g, p, o.closure_threshold_px, &r);
+              ScoreGeometryFrame(s.geometry, gt_frame.positions, pred_frame.positions, &r);
+              w.dynamics.AddFrame(s.avatar.positions, gt_frame.positions, pred_frame.positions);
+              w.time.metrics_ms += MsSince(t0);
+            }
+            done.fetch_add(1);
           }
         } catch (...) {
           std::lock_guard<std::mutex> lock(error_mutex);
@@ -362,9 +381,8 @@ LoopResult RunFrames(Setup& s, const ScoreJobOptions& o, bool score_pred, bool g
             error = std::current_exception();
           }
           failed = true;
-          break;
+          return;
         }
-        done.fetch_add(1);
       }
     }
   };
