@@ -1,6 +1,8 @@
 #include "pipeline/avatar_info.h"
 #include "pipeline/model_provenance.h"
 
+#include "decoder/coefficient_file.h"
+
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -29,6 +31,52 @@ const char* LightTypeName(Light::Type t) {
 
 }  // namespace
 
+std::string DescribeNeuralModel(const NeuralModel& m) {
+  std::ostringstream o;
+  const OnnxModelInfo& x = m.onnx;
+  o << "  latent code of " << m.coefficient_count << " values, input \"" << m.coefficients_input
+    << "\"\n";
+  o << "neural decoder " << m.decoder_path << "\n";
+  char line[200];
+  std::snprintf(line, sizeof(line), "  %.2f MB, %lld parameters, %lld nodes, opset %lld, IR %lld",
+                x.file_bytes / 1e6, static_cast<long long>(x.parameters),
+                static_cast<long long>(x.nodes), static_cast<long long>(x.default_opset()),
+                static_cast<long long>(x.ir_version));
+  o << line << (x.producer.empty() ? "" : ", made by " + x.producer) << "\n";
+  o << "  template " << m.template_path << ", batch " << m.batch
+    << (m.lip_contact ? ", lip contact after decoding" : "") << "\n";
+  std::string ops;
+  for (const auto& [op, count] : x.operators)
+    ops += (ops.empty() ? "" : " ") + op + (count > 1 ? "x" + std::to_string(count) : "");
+  o << "  operators " << ops << "\n";
+  auto role = [&](const std::string& name) -> std::string {
+    if (name == m.coefficients_input) return "coefficients";
+    if (name == m.view_input) return "view direction";
+    if (name == m.vertices_output)
+      return std::string("vertex ") + (m.offsets ? "offsets" : "positions") + ", " +
+             (m.unit == 1.0    ? "m"
+              : m.unit == 0.01 ? "cm"
+                               : "mm") +
+             (m.matrix_is_identity ? "" : ", own frame (matrix)");
+    if (name == m.normals_output) return "normals";
+    for (const NeuralTextureOutput& t : m.textures)
+      if (name == t.name)
+        return "texture " + std::to_string(t.texture) + " " + (t.nchw ? "NCHW" : "NHWC") +
+               ", range [" + FormatNumber(t.range_lo) + ", " + FormatNumber(t.range_hi) + "] " +
+               (t.srgb ? "sRGB" : "linear") + ", rect " + std::to_string(t.width) + "x" +
+               std::to_string(t.height) + " at (" + std::to_string(t.x0) + ", " +
+               std::to_string(t.y0) + ")";
+    return "not used";
+  };
+  for (const OnnxTensorInfo& t : x.inputs)
+    o << "  input  " << t.name << " " << t.element_type << " " << t.ShapeText() << ": "
+      << role(t.name) << "\n";
+  for (const OnnxTensorInfo& t : x.outputs)
+    o << "  output " << t.name << " " << t.element_type << " " << t.ShapeText() << ": "
+      << role(t.name) << "\n";
+  return o.str();
+}
+
 std::string DescribeAvatar(const Avatar& a) {
   std::ostringstream o;
   o << "avatar       " << a.source << "\n";
@@ -49,6 +97,8 @@ std::string DescribeAvatar(const Avatar& a) {
   if (a.coefficient_kind == CoefficientKind::kPositions)
     o << "  vertex positions: x, y, z of each of " << a.vertex_count()
       << " vertices (template mesh)\n";
+  if (a.coefficient_kind == CoefficientKind::kNeural && a.neural)
+    o << DescribeNeuralModel(*a.neural);
   for (int c = 0; c < a.coefficient_count() && a.coefficient_kind == CoefficientKind::kWeights;
        ++c) {
     char line[160];

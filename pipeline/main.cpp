@@ -59,8 +59,9 @@ void AddSequenceOptions(CLI::App* app, ae::SequenceOptions* o, bool with_fps) {
 void AddAvatarOption(CLI::App* app, std::string* avatar, std::string* descriptor = nullptr) {
   app->add_option("--avatar", *avatar,
                   "Built-in avatar name (" + BuiltinList() +
-                      ") or path to a .gltf/.glb, or a template mesh .obj/.ply whose "
-                      "coefficients are vertex positions; default: the first built-in");
+                      ") or path to a .gltf/.glb, a template mesh .obj/.ply whose "
+                      "coefficients are vertex positions, or a neural avatar's descriptor "
+                      ".json (an ONNX decoder on a template glTF); default: the first built-in");
   if (descriptor)
     app->add_option("--avatar-descriptor", *descriptor,
                     "Descriptor JSON of a template mesh (unit, up/front, camera, albedo; "

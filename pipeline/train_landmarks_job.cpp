@@ -115,6 +115,12 @@ void ForEachLabelledRender(const RenderSetOptions& o,
       throw UsageError(path +
                        ": a template mesh (coefficients are vertex positions) cannot be "
                        "sampled: training and bench renders drive morph-target weights");
+    if (avatar.coefficient_kind == CoefficientKind::kNeural)
+      throw UsageError(path +
+                       ": a neural avatar's latent codes cannot be sampled from the ARKit "
+                       "expression distributions training and bench renders use; train on "
+                       "the glTF identity it was fitted to and pass that model as "
+                       "--landmark-model");
     const LandmarkScheme scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
     const int L = scheme.size();
     ExpressionSampler jitter(Mix(o.jitter_seed, a));

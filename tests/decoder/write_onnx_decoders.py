@@ -6,6 +6,10 @@
                                       # model: MatMul + Add, texture basis
                                       # layers padded into one rectangle)
   write_onnx_decoders.py toy DIR V C  # small decoders for the error cases
+  write_onnx_decoders.py offsets DIR  # DIR/offsets.onnx: verts = code @ dpos
+                                      # (DIR/dpos.npy, (C, 3V))
+  write_onnx_decoders.py dam DIR V    # a decoder of Deep Appearance Model
+                                      # size with random weights (speed only)
 
 linear: code (N, C) -> verts (N, 3V) = code @ dpos + x0,
         nrm (N, 3V) = code @ dnrm + n0,
@@ -144,10 +148,75 @@ def toy(d, v, c):
     save(graph, os.path.join(d, "unsupported.onnx"))
 
 
+def offsets_model(d):
+    dpos = np.load(os.path.join(d, "dpos.npy")).astype(np.float32)
+    graph = helper.make_graph(
+        [helper.make_node("MatMul", ["code", "dpos"], ["verts"])], "offsets",
+        [helper.make_tensor_value_info("code", TensorProto.FLOAT, ["N", dpos.shape[0]])],
+        [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", dpos.shape[1]])],
+        [const("dpos", dpos)])
+    save(graph, os.path.join(d, "offsets.onnx"))
+
+
+def dam(d, v):
+    """DAM-sized (Lombardi et al. 2018) decoder with seeded random weights, for
+    timing only: code (N, 256) -> MLP 256-256-64-3V vertex offsets, and a
+    texture decoder FC -> (256, 4, 4) -> six 2x transposed convolutions ->
+    (N, 3, 256, 256) in [0, 1] (a sigmoid)."""
+    rng = np.random.default_rng(3)
+    inits, nodes = [], []
+
+    def fc(x, n_in, n_out, name, act=True, scale=1.0):
+        # (out, in) with transB = 1, as torch.onnx exports nn.Linear.
+        inits.append(const(name + "_w", (rng.standard_normal((n_out, n_in)) * scale /
+                                         np.sqrt(n_in)).astype(np.float32)))
+        inits.append(const(name + "_b", np.zeros(n_out, np.float32)))
+        nodes.append(helper.make_node("Gemm", [x, name + "_w", name + "_b"], [name + "_y"],
+                                      transB=1))
+        if not act:
+            return name + "_y"
+        nodes.append(helper.make_node("LeakyRelu", [name + "_y"], [name + "_a"], alpha=0.2))
+        return name + "_a"
+
+    g = fc("code", 256, 256, "g1")
+    g = fc(g, 256, 64, "g2")
+    out = fc(g, 64, 3 * v, "g3", act=False, scale=1e-3)
+    nodes.append(helper.make_node("Identity", [out], ["offsets"]))
+    t = fc("code", 256, 256 * 16, "t0")
+    inits.append(const("t_shape", np.array([-1, 256, 4, 4], np.int64)))
+    nodes.append(helper.make_node("Reshape", [t, "t_shape"], ["t_r"]))
+    x, c = "t_r", 256
+    for i, c_out in enumerate([128, 64, 32, 16, 8, 3]):
+        name = "up%d" % i
+        inits.append(const(name + "_w", (rng.standard_normal((c, c_out, 4, 4)) /
+                                         np.sqrt(c * 4)).astype(np.float32)))
+        inits.append(const(name + "_b", np.zeros(c_out, np.float32)))
+        nodes.append(helper.make_node("ConvTranspose", [x, name + "_w", name + "_b"],
+                                      [name + "_y"], kernel_shape=[4, 4], strides=[2, 2],
+                                      pads=[1, 1, 1, 1]))
+        x = name + "_y"
+        if c_out != 3:
+            nodes.append(helper.make_node("LeakyRelu", [x], [name + "_a"], alpha=0.2))
+            x = name + "_a"
+        c = c_out
+    nodes.append(helper.make_node("Sigmoid", [x], ["texture"]))
+    graph = helper.make_graph(
+        nodes, "dam_sized",
+        [helper.make_tensor_value_info("code", TensorProto.FLOAT, ["N", 256])],
+        [helper.make_tensor_value_info("offsets", TensorProto.FLOAT, ["N", 3 * v]),
+         helper.make_tensor_value_info("texture", TensorProto.FLOAT, ["N", 3, 256, 256])],
+        inits)
+    save(graph, os.path.join(d, "dam.onnx"))
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "linear":
         linear(sys.argv[2])
+    elif sys.argv[1] == "offsets":
+        offsets_model(sys.argv[2])
+    elif sys.argv[1] == "dam":
+        dam(sys.argv[2], int(sys.argv[3]))
     elif sys.argv[1] == "toy":
         toy(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))
     else:
-        sys.exit("usage: write_onnx_decoders.py linear DIR | toy DIR V C")
+        sys.exit("usage: write_onnx_decoders.py linear DIR | toy DIR V C | offsets DIR | dam DIR V")

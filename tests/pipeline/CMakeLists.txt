@@ -44,6 +44,15 @@ target_compile_definitions(score_benchmark PRIVATE
   AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}" AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 add_dependencies(score_benchmark avatars demo_sequences landmark_model)
 
+# Benchmark (not a test): a neural avatar's decode speed beside the stages of
+# `score` (needs /usr/bin/python3 with onnx to write its decoder).
+add_executable(neural_benchmark neural_benchmark.cpp)
+target_link_libraries(neural_benchmark PRIVATE ae_pipeline ae_decoder ae_warnings
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(neural_benchmark PRIVATE AE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}" AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+add_dependencies(neural_benchmark avatars landmark_model)
+
 # CI gate: the demo scored and checked against the committed baseline.
 add_test(NAME demo_baseline_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_baseline_test.sh ${PROJECT_SOURCE_DIR}
@@ -135,3 +144,10 @@ ae_add_test(NAME scheme_regions_cli_test SOURCES scheme_regions_cli_test.cpp
   SLOW_CASES "SchemeRegionsCli.*")
 target_compile_definitions(scheme_regions_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(scheme_regions_cli_test avatar-eval avatars demo_sequences)
+
+# A neural avatar (an ONNX decoder written by python3-onnx) through the CLI.
+ae_add_test(NAME neural_avatar_cli_test SOURCES neural_avatar_cli_test.cpp
+  LIBS ae_decoder nlohmann_json::nlohmann_json
+  SLOW_CASES "NeuralAvatarCli.ScoresLikeTheGltfAvatarAndGtAgainstItselfIsExact")
+target_compile_definitions(neural_avatar_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(neural_avatar_cli_test avatar-eval avatars demo_sequences landmark_model)
