@@ -1853,7 +1853,7 @@ Avatar LoadAvatar(const std::string& path, const LoadOptions& options) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".gltf" && ext != ".glb")
     throw InputError(path + ": avatar file extension '" + ext +
-                     "': expected .gltf, .glb (glTF 2.0), .obj or .ply (template mesh) or .json "
+                     "': expected .gltf, .glb (glTF 2.0), .obj, .ply (template mesh) or .json "
                      "(neural avatar)");
   return Loader(path, options).Load();
 }

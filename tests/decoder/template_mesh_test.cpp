@@ -262,8 +262,8 @@ TEST(TemplateMesh, MeshErrorsAreOneLineWithFileAndValue) {
   Error::Kind kind = Error::Kind::kInternal;
   EXPECT_EQ(ErrorOf([&] { LoadAvatar(dir + "/head.fbx"); }, &kind),
             dir +
-                "/head.fbx: avatar file extension '.fbx': expected .gltf, .glb (glTF 2.0), .obj "
-                "or .ply (template mesh)");
+                "/head.fbx: avatar file extension '.fbx': expected .gltf, .glb (glTF 2.0), .obj, "
+                ".ply (template mesh) or .json (neural avatar)");
   EXPECT_EQ(kind, Error::Kind::kInput);
   EXPECT_EQ(ErrorOf([&] { LoadAvatar(dir + "/none.ply"); }, &kind),
             dir + "/none.ply: cannot open: No such file or directory");

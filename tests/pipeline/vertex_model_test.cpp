@@ -388,7 +388,7 @@ TEST(VertexModelCli, WrongShapesAndBadTemplatesAreOneLineErrors) {
   EXPECT_EQ(run.code, 3);
   EXPECT_EQ(run.err, "avatar-eval: error: " + dir +
                          "/head.fbx: avatar file extension '.fbx': expected .gltf, .glb (glTF "
-                         "2.0), .obj or .ply (template mesh)\n");
+                         "2.0), .obj, .ply (template mesh) or .json (neural avatar)\n");
   run = test::RunCli("render --avatar " + q + " --avatar-descriptor " + dir + "/none.json --out " +
                      dir + "/r");
   EXPECT_EQ(run.code, 4);
