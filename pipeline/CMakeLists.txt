@@ -4,6 +4,7 @@ add_library(ae_pipeline
   frame_range.cpp
   progress.cpp
   render_job.cpp
+  decode_job.cpp
   sequence.cpp
   staged_output.cpp
   landmarks_job.cpp

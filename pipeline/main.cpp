@@ -18,6 +18,7 @@
 #include "pipeline/compare_images_job.h"
 #include "pipeline/compare_job.h"
 #include "pipeline/contact_sheet.h"
+#include "pipeline/decode_job.h"
 #include "pipeline/exit_codes.h"
 #include "pipeline/landmark_crops_job.h"
 #include "pipeline/landmarks_job.h"
@@ -111,6 +112,33 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--format", render.format, "png (8-bit sRGB) or exr (linear + AOVs)")
       ->capture_default_str();
   render_cmd->add_option("--out", render.out_dir, "Output folder")->required();
+
+  // decode: decoded vertices (and a texture rectangle) as NumPy arrays.
+  ae::DecodeJobOptions decode;
+  CLI::App* decode_cmd = app.add_subcommand(
+      "decode", "Decode a coefficient sequence to vertices (and texels) as .npy files");
+  AddAvatarOption(decode_cmd, &decode.avatar, &decode.avatar_descriptor);
+  decode_cmd
+      ->add_option("--coeffs", decode.coeffs,
+                   "Coefficient file: .npy (T, D), .npz, .csv (Live Link Face) or .json")
+      ->required();
+  AddSequenceOptions(decode_cmd, &decode.sequence, false);
+  decode_cmd->add_option("--frames", decode.frames, "Half-open frame range A:B (default: all)");
+  decode_cmd->add_option("--vertex-list", decode.vertex_list,
+                         ".npy of vertex indices to write, in that order (default: all)");
+  decode_cmd->add_option("--texture-rect", decode.texture_rect,
+                         "X,Y,W,H texel rectangle of --texture to write as texture.npy "
+                         "(default: no texture output)");
+  decode_cmd->add_option("--texture", decode.texture, "Texture index")->capture_default_str();
+  decode_cmd
+      ->add_option("--texture-scale", decode.texture_scale,
+                   "Average S x S texel blocks of the rectangle")
+      ->capture_default_str();
+  decode_cmd
+      ->add_option("--out", decode.out_dir,
+                   "Output folder (vertices.npy (T, K, 3) metres; texture.npy "
+                   "(T, H, W, 3) linear)")
+      ->required();
 
   // anchor: landmark anchors for a new head, from a built-in registered to it.
   ae::AnchorJobOptions anchor;
@@ -550,6 +578,16 @@ int main(int argc, char** argv) {
       if (!r.warning.empty()) std::fprintf(stderr, "avatar-eval: warning: %s\n", r.warning.c_str());
       std::fprintf(stderr, "rendered %ld frames to %s in %.2f s (%.1f frames/s)\n", r.frames,
                    render.out_dir.c_str(), r.seconds, r.frames / r.seconds);
+    } else if (*decode_cmd) {
+      const ae::DecodeJobResult r = ae::RunDecodeJob(decode);
+      if (!r.warning.empty()) std::fprintf(stderr, "avatar-eval: warning: %s\n", r.warning.c_str());
+      std::fprintf(stderr, "decoded %ld frames (%ld vertices%s) to %s in %.2f s\n", r.frames,
+                   r.vertices,
+                   r.texture_width ? (", texture " + std::to_string(r.texture_width) + "x" +
+                                      std::to_string(r.texture_height))
+                                         .c_str()
+                                   : "",
+                   decode.out_dir.c_str(), r.seconds);
     } else if (*sheet_cmd) {
       const auto [w, h] = ae::WriteContactSheet(sheet);
       std::fprintf(stderr, "wrote %s (%dx%d)\n", sheet.out.c_str(), w, h);

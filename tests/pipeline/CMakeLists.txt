@@ -151,3 +151,8 @@ ae_add_test(NAME neural_avatar_cli_test SOURCES neural_avatar_cli_test.cpp
   SLOW_CASES "NeuralAvatarCli.ScoresLikeTheGltfAvatarAndGtAgainstItselfIsExact")
 target_compile_definitions(neural_avatar_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(neural_avatar_cli_test avatar-eval avatars demo_sequences landmark_model)
+
+# `avatar-eval decode` (vertices and texels as .npy).
+ae_add_test(NAME decode_cli_test SOURCES decode_cli_test.cpp LIBS ae_decoder)
+target_compile_definitions(decode_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(decode_cli_test avatar-eval avatars demo_sequences)
