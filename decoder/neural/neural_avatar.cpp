@@ -73,6 +73,20 @@ Avatar LoadNeuralAvatar(const std::string& descriptor_path, const LoadOptions& o
                      ": expected a glTF avatar (a template mesh has no UVs or textures)");
   for (size_t i = 0; i < model->textures.size(); ++i)
     ResolveTexture(*model, a, i, &model->textures[i]);
+  if (!model->vertex_indices.empty()) {
+    std::vector<bool> seen(a.positions.size(), false);
+    for (size_t i = 0; i < model->vertex_indices.size(); ++i) {
+      const int64_t v = model->vertex_indices[i];
+      if (v < 0 || v >= a.vertex_count() || seen[v])
+        throw InputError(model->indices_path + ": outputs.vertices.indices[" + std::to_string(i) +
+                         "] = " + std::to_string(v) +
+                         (v >= 0 && v < a.vertex_count()
+                              ? ": listed twice"
+                              : ": not a vertex of the template (0 .. " +
+                                    std::to_string(a.vertex_count() - 1) + ")"));
+      seen[v] = true;
+    }
+  }
   a.source = descriptor_path;
   a.coefficient_kind = CoefficientKind::kNeural;
   a.targets.clear();

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/npy.h"
 
 namespace ae {
 namespace {
@@ -206,8 +207,10 @@ class Parser {
           Fail(g, x, "the last row must be (0, 0, 0, 1): an affine transform");
         if (!(std::abs(glm::determinant(glm::dmat3(a))) > 1e-12))
           Fail(g, x, "the linear part is singular");
+      } else if (k == "indices") {
+        m->indices_path = Path(g, x);
       } else {
-        Fail(g, x, "unknown field (known: name, kind, unit, matrix)");
+        Fail(g, x, "unknown field (known: name, kind, unit, matrix, indices)");
       }
     }
     if (m->vertices_output.empty()) Missing(f + ".name");
@@ -237,6 +240,10 @@ class Parser {
         t.range_lo = static_cast<float>(Number(g + "[0]", x[0]));
         t.range_hi = static_cast<float>(Number(g + "[1]", x[1]));
         if (!(t.range_hi > t.range_lo)) Fail(g, x, "high must be > low");
+      } else if (k == "kind") {
+        const std::string s = x.is_string() ? x.get<std::string>() : "";
+        if (s != "values" && s != "delta") Fail(g, x, "expected \"values\" or \"delta\"");
+        t.delta = s == "delta";
       } else if (k == "colorSpace") {
         const std::string s = x.is_string() ? x.get<std::string>() : "";
         if (s != "linear" && s != "srgb") Fail(g, x, "expected \"linear\" or \"srgb\"");
@@ -256,10 +263,12 @@ class Parser {
         t.width = r[2];
         t.height = r[3];
       } else {
-        Fail(g, x, "unknown field (known: name, texture, layout, range, colorSpace, rect)");
+        Fail(g, x, "unknown field (known: name, texture, layout, range, colorSpace, kind, rect)");
       }
     }
     if (t.name.empty()) Missing(f + ".name");
+    if (t.delta && (v.contains("range") || v.contains("colorSpace")))
+      Fail(f + ".kind", v["kind"], "a delta texture is linear RGB: drop range and colorSpace");
     if (!has_texture) Missing(f + ".texture");
     return t;
   }
@@ -340,6 +349,15 @@ NeuralModel ReadNeuralModel(const std::string& descriptor_path) {
     throw IoError(descriptor_path + ": template = " + m.template_path + ": no such file");
   if (!fs::is_regular_file(m.decoder_path, ec))
     throw IoError(descriptor_path + ": decoder = " + m.decoder_path + ": no such file");
+  if (!m.indices_path.empty()) {
+    if (!fs::is_regular_file(m.indices_path, ec))
+      throw IoError(descriptor_path + ": outputs.vertices.indices = " + m.indices_path +
+                    ": no such file");
+    std::vector<size_t> shape;
+    m.vertex_indices = ReadNpyI64(m.indices_path, &shape);
+    if (m.vertex_indices.empty())
+      throw InputError(m.indices_path + ": outputs.vertices.indices: no indices");
+  }
   m.onnx = ReadOnnxInfo(m.decoder_path);
   CheckAgainstOnnx(m);
   return m;

@@ -17,11 +17,13 @@
 //      "viewDirection": {"name": "view"}},          // optional, (N, 3)
 //    "outputs": {
 //      "vertices": {"name": "verts", "kind": "positions" | "offsets",
-//                   "unit": "m" | "cm" | "mm", "matrix": [16 numbers]},
+//                   "unit": "m" | "cm" | "mm", "matrix": [16 numbers],
+//                   "indices": "moving.npy"},      // optional
 //      "normals": {"name": "nrm"},                  // optional
 //      "textures": [{"name": "tex", "texture": "albedo.png" | 0,
 //                    "layout": "NCHW" | "NHWC", "range": [0, 1],
 //                    "colorSpace": "linear" | "srgb",
+//                    "kind": "values" | "delta",
 //                    "rect": [x0, y0, width, height]}]}}
 //
 // Tensors (N = frames in the batch, D = coefficient count, V = the
@@ -30,17 +32,22 @@
 // - viewDirection: (N, 3) float32, the unit vector from the centre of the
 //   template's bounding box to the camera, in the decoder's frame;
 // - vertices: (N, V, 3) or (N, 3 V) float32 in `unit` in the decoder's
-//   frame; world = matrix * (unit * p) with `matrix` column-major (the glTF
-//   node.matrix convention), identity by default. "offsets" are added to
-//   the template's neutral positions after the same mapping (linear part);
+//   frame; with `indices` (an int64 .npy of K distinct template vertex
+//   indices) (N, K, 3) or (N, 3 K) for those vertices only, the others
+//   keeping the template's positions (a decoder of the face's moving part); world = matrix * (unit
+//   * p) with `matrix` column-major (the glTF node.matrix convention), identity by default.
+//   "offsets" are added to the template's neutral positions after the same mapping (linear part);
 // - normals: like vertices (normalised after the inverse-transpose of the
 //   matrix); without them normals are area-weighted from the positions;
 // - each texture: (N, 3, H, W) or (N, H, W, 3), H x W = the rect's size
 //   (default the whole template texture), values mapped from `range` to
 //   [0, 1], clamped, then decoded from sRGB when colorSpace is "srgb". It
-//   replaces the RGB of that rectangle of the template texture.
+//   replaces the RGB of that rectangle of the template texture. With kind
+//   "delta" the values are linear-RGB differences added to the template's
+//   texels, then clamped to [0, 1] (range and colorSpace do not apply).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,6 +65,7 @@ struct NeuralTextureOutput {
   bool nchw = true;
   float range_lo = 0.0f, range_hi = 1.0f;
   bool srgb = false;
+  bool delta = false;  // kind "delta": added to the template texel
   bool has_rect = false;
   int x0 = 0, y0 = 0, width = 0, height = 0;  // resolved at load
 };
@@ -80,7 +88,9 @@ struct NeuralModel {
   double unit = 1.0;  // metres per decoder unit
   glm::dmat4 matrix{1.0};
   bool matrix_is_identity = true;
-  std::string normals_output;  // "" = area-weighted normals
+  std::string indices_path;             // "" = every vertex
+  std::vector<int64_t> vertex_indices;  // read from indices_path
+  std::string normals_output;           // "" = area-weighted normals
   std::vector<NeuralTextureOutput> textures;
 
   OnnxModelInfo onnx;  // what the decoder file declares

@@ -49,6 +49,7 @@ struct NeuralNetwork::Impl {
   std::vector<cv::String> output_names;  // vertices, [normals], textures...
   int batch = 1;
   int vertex_count = 0;
+  int out_vertices = 0;     // vertices the outputs cover (indices, or all)
   std::vector<float> view;  // 3 floats, or empty
   glm::dmat3 linear{1.0}, normal_matrix{1.0};
   glm::dvec3 translation{0.0};
@@ -100,11 +101,12 @@ struct NeuralNetwork::Impl {
 
   void CheckOutputs(const std::vector<cv::Mat>& outs, int n) const {
     size_t k = 0;
-    const std::vector<int> xyz{3 * vertex_count};
-    CheckShape("vertices, 3 x " + std::to_string(vertex_count) + " per frame",
+    const std::vector<int> xyz{3 * out_vertices};
+    const std::string which = model.vertex_indices.empty() ? "" : " listed";
+    CheckShape("vertices, 3 x " + std::to_string(out_vertices) + which + " per frame",
                model.vertices_output, outs[k++], n, xyz);
     if (!model.normals_output.empty())
-      CheckShape("normals, 3 x " + std::to_string(vertex_count) + " per frame",
+      CheckShape("normals, 3 x " + std::to_string(out_vertices) + which + " per frame",
                  model.normals_output, outs[k++], n, xyz);
     for (const auto& t : model.textures) {
       if (t.width == 0) {  // the template's images were not loaded
@@ -123,6 +125,8 @@ NeuralNetwork::NeuralNetwork(const Avatar& avatar) {
   impl_.reset(new Impl(avatar, m));
   Impl& s = *impl_;
   s.vertex_count = avatar.vertex_count();
+  s.out_vertices =
+      m.vertex_indices.empty() ? s.vertex_count : static_cast<int>(m.vertex_indices.size());
   // OpenCV logs an import failure to stderr before it throws; the error
   // below says it once, in our words.
   const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
@@ -257,22 +261,29 @@ void NeuralNetwork::Decode(const float* codes, int n, Frame* frames, const std::
         return p;
       };
       size_t k = 0;
-      const float* x = finite(outs[k++], m.vertices_output, 3 * V);
+      const size_t K = static_cast<size_t>(s.out_vertices);
+      const float* x = finite(outs[k++], m.vertices_output, 3 * K);
+      const bool all = m.vertex_indices.empty();
+      auto vertex = [&](size_t j) { return all ? j : static_cast<size_t>(m.vertex_indices[j]); };
+      if (!all) f.positions.assign(a.positions.begin(), a.positions.end());
       f.positions.resize(V);
-      if (!m.offsets && m.matrix_is_identity && m.unit == 1.0) {
+      if (all && !m.offsets && m.matrix_is_identity && m.unit == 1.0) {
         std::memcpy(f.positions.data(), x, 3 * V * sizeof(float));
       } else {
-        for (size_t v = 0; v < V; ++v) {
-          const glm::dvec3 p(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+        for (size_t j = 0; j < K; ++j) {
+          const size_t v = vertex(j);
+          const glm::dvec3 p(x[3 * j], x[3 * j + 1], x[3 * j + 2]);
           f.positions[v] = m.offsets ? glm::vec3(glm::dvec3(a.positions[v]) + s.linear * p)
                                      : glm::vec3(s.linear * p + s.translation);
         }
       }
       if (!m.normals_output.empty()) {
-        const float* nn = finite(outs[k++], m.normals_output, 3 * V);
+        const float* nn = finite(outs[k++], m.normals_output, 3 * K);
+        if (!all) f.normals.assign(a.normals.begin(), a.normals.end());
         f.normals.resize(V);
-        for (size_t v = 0; v < V; ++v) {
-          glm::dvec3 q(nn[3 * v], nn[3 * v + 1], nn[3 * v + 2]);
+        for (size_t j = 0; j < K; ++j) {
+          const size_t v = vertex(j);
+          glm::dvec3 q(nn[3 * j], nn[3 * j + 1], nn[3 * j + 2]);
           if (!m.matrix_is_identity) q = s.normal_matrix * q;
           const double len = glm::length(q);
           f.normals[v] = len > 0 ? glm::vec3(q / len) : a.normals[v];
@@ -290,6 +301,7 @@ void NeuralNetwork::Decode(const float* codes, int n, Frame* frames, const std::
         const float* p = finite(outs[k++], t.name, 3 * hw);
         Texture& dst = f.textures[t.texture];
         if (dst.width == 0) dst = a.textures[t.texture];
+        const Texture& base = a.textures[t.texture];
         const size_t ch = static_cast<size_t>(dst.channels);
         const float scale = 1.0f / (t.range_hi - t.range_lo);
         for (int y = 0; y < t.height; ++y) {
@@ -298,9 +310,15 @@ void NeuralNetwork::Decode(const float* codes, int n, Frame* frames, const std::
             for (int c = 0; c < 3; ++c) {
               const size_t src = t.nchw ? (static_cast<size_t>(c) * t.height + y) * t.width + xx
                                         : (static_cast<size_t>(y) * t.width + xx) * 3 + c;
+              const size_t at = xx * ch + c;
+              if (t.delta) {
+                const size_t b = (static_cast<size_t>(y + t.y0) * base.width + t.x0) * ch + at;
+                row[at] = std::min(1.0f, std::max(0.0f, base.data[b] + p[src]));
+                continue;
+              }
               float val = std::min(1.0f, std::max(0.0f, (p[src] - t.range_lo) * scale));
               if (t.srgb) val = SrgbToLinear(val);
-              row[xx * ch + c] = val;
+              row[at] = val;
             }
           }
         }

@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -213,6 +214,61 @@ TEST(NeuralAvatar, TextureOutputFillsItsRectangle) {
           ASSERT_EQ(t.data[i + c], base.data[i + c]) << x << "," << y;
       }
     }
+}
+
+TEST(NeuralAvatar, ListedVerticesAndATextureDelta) {
+  AE_NEED_TOY(toy);
+  const std::string dir = test::FreshTmpDir("listed");
+  const std::vector<int64_t> idx = {7, 100, 84000};
+  WriteNpyI64(dir + "/idx.npy", {3}, idx.data());
+  json j = Descriptor(toy + "/listed.onnx");
+  j["outputs"]["vertices"]["indices"] = "idx.npy";
+  j["outputs"]["textures"] = {{{"name", "tex"},
+                               {"texture", 0},
+                               {"layout", "NCHW"},
+                               {"kind", "delta"},
+                               {"rect", {100, 200, 8, 4}}}};
+  LoadOptions o;
+  o.load_texture_basis = false;
+  const Avatar a = LoadAvatar(Write(dir, "a.json", j), o);
+  const NpyArray w = ReadNpy(toy + "/w.npy");
+  const size_t n3 = w.data.size() / 2;
+  const Frame f = Decoder(a).Decode(std::vector<float>{2.0f, 1.0f});
+  const Avatar base = LoadAvatar(kAmara, o);
+  for (size_t v = 0; v < base.positions.size(); ++v) {
+    const auto it = std::find(idx.begin(), idx.end(), static_cast<int64_t>(v));
+    if (it == idx.end()) {
+      ASSERT_EQ(f.positions[v], base.positions[v]) << v;
+      continue;
+    }
+    const size_t j3 = 3 * static_cast<size_t>(it - idx.begin());
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(f.positions[v][k],
+                  base.positions[v][k] + 2.0 * w.data[j3 + k] + 1.0 * w.data[n3 + j3 + k], 1e-6);
+  }
+  // Delta 0.5 added to the template texel, clamped to 1.
+  const Texture& t = f.textures[0];
+  const size_t ch = static_cast<size_t>(t.channels);
+  for (int y : {199, 200, 203, 204})
+    for (int x : {99, 100, 107, 108}) {
+      const size_t i = (static_cast<size_t>(y) * t.width + x) * ch;
+      const bool inside = x >= 100 && x < 108 && y >= 200 && y < 204;
+      for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(t.data[i + c], inside ? std::min(1.0f, base.textures[0].data[i + c] + 0.5f)
+                                        : base.textures[0].data[i + c]);
+    }
+  // Three indices but a listed index out of range, or twice.
+  const std::vector<int64_t> bad = {7, 7, 9};
+  WriteNpyI64(dir + "/bad.npy", {3}, bad.data());
+  j["outputs"]["vertices"]["indices"] = "bad.npy";
+  EXPECT_NE(ErrorOf(Write(dir, "b.json", j), o)
+                .find("bad.npy: outputs.vertices.indices[1] = 7: "
+                      "listed twice"),
+            std::string::npos);
+  j["outputs"]["vertices"]["indices"] = "idx.npy";
+  j["outputs"]["textures"][0]["colorSpace"] = "srgb";
+  EXPECT_NE(ErrorOf(Write(dir, "c.json", j), o).find("a delta texture is linear RGB"),
+            std::string::npos);
 }
 
 TEST(NeuralAvatar, AnOutputOfTheWrongShapeIsNamedAtLoad) {

@@ -138,6 +138,21 @@ def toy(d, v, c):
          helper.make_tensor_value_info("tex", TensorProto.FLOAT, ["N", 3, 4, 8])],
         [const("w", w), const("t", t), const("tshape", np.array([-1, 3, 4, 8], np.int64))])
     save(graph, os.path.join(d, "textured.onnx"))
+    # Offsets of 3 listed vertices, (N, 3, 3) = reshape(code @ w3) with w3 the
+    # first 9 columns of w; and a (N, 3, 4, 8) texture delta of 0.25 code[0].
+    nodes = [helper.make_node("MatMul", ["code", "w3"], ["flat"]),
+             helper.make_node("Reshape", ["flat", "vshape"], ["verts"]),
+             helper.make_node("MatMul", ["code", "t"], ["tflat"]),
+             helper.make_node("Reshape", ["tflat", "tshape"], ["tex"])]
+    t = np.zeros((c, 3 * 4 * 8), np.float32)
+    t[0] = 0.25
+    graph = helper.make_graph(
+        nodes, "listed", [code],
+        [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", 3, 3]),
+         helper.make_tensor_value_info("tex", TensorProto.FLOAT, ["N", 3, 4, 8])],
+        [const("w3", w[:, :9].copy()), const("vshape", np.array([-1, 3, 3], np.int64)),
+         const("t", t), const("tshape", np.array([-1, 3, 4, 8], np.int64))])
+    save(graph, os.path.join(d, "listed.onnx"))
     # An operator OpenCV 4.6 has no layer for, in front of the same MatMul.
     nodes = [helper.make_node("MatMul", ["code", "w"], ["mm"]),
              helper.make_node("Hardmax", ["mm"], ["verts"], axis=1)]
