@@ -79,6 +79,25 @@ void AddAnchorOptions(CLI::App* app, ae::AnchorOptions* o) {
                   "ibug-68) or a scheme file (default: the first anchor set found)");
 }
 
+// The training-render set of train-landmarks and landmark-crops: avatars,
+// frames, anchors, the expression mix (as text, parsed after the command
+// line: `mix`) and the seeds.
+void AddRenderSetOptions(CLI::App* app, ae::RenderSetOptions* o, std::string* mix) {
+  app->add_option("--avatars", o->avatars, "Avatars to render (repeatable)")->capture_default_str();
+  app->add_option("--frames-per-avatar", o->frames_per_avatar, "Renders per avatar")
+      ->capture_default_str();
+  AddAnchorOptions(app, &o->anchors);
+  *mix = ae::FormatDistributionMix(o->mix);
+  app->add_option("--mix", *mix,
+                  "Expression distributions by share, NAME=SHARE,... of plausible, random, "
+                  "realistic (plausible=1: the sets of before the mix)")
+      ->capture_default_str();
+  app->add_option("--expression-seed", o->expression_seed, "Expression sampler seed")
+      ->capture_default_str();
+  app->add_option("--jitter-seed", o->jitter_seed, "Pose/lighting (and crop) jitter seed")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -217,21 +236,8 @@ int main(int argc, char** argv) {
   bool train_no_mirror = false;
   CLI::App* train_cmd = app.add_subcommand(
       "train-landmarks", "Train the image landmark model on oracle-labelled renders");
-  train_cmd->add_option("--avatars", train.set.avatars, "Avatars to render (repeatable)")
-      ->capture_default_str();
-  train_cmd->add_option("--frames-per-avatar", train.set.frames_per_avatar, "Renders per avatar")
-      ->capture_default_str();
-  AddAnchorOptions(train_cmd, &train.set.anchors);
-  std::string train_mix = ae::FormatDistributionMix(train.set.mix);
-  train_cmd
-      ->add_option("--mix", train_mix,
-                   "Expression distributions by share, NAME=SHARE,... of plausible, random, "
-                   "realistic (plausible=1: the sets of before the mix)")
-      ->capture_default_str();
-  train_cmd->add_option("--expression-seed", train.set.expression_seed, "Expression sampler seed")
-      ->capture_default_str();
-  train_cmd->add_option("--jitter-seed", train.set.jitter_seed, "Pose/lighting jitter seed")
-      ->capture_default_str();
+  std::string train_mix;
+  AddRenderSetOptions(train_cmd, &train.set, &train_mix);
   train_cmd->add_option("--trees", train.train.trees, "Trees per cascade level")
       ->capture_default_str();
   train_cmd->add_option("--cascades", train.train.cascades, "Cascade levels")
@@ -257,18 +263,8 @@ int main(int argc, char** argv) {
   CLI::App* crops_cmd = app.add_subcommand(
       "landmark-crops",
       "Write the crops and oracle targets a CNN part model trains on (landmarks/cnn/)");
-  crops_cmd->add_option("--avatars", crops.set.avatars, "Avatars to render (repeatable)")
-      ->capture_default_str();
-  crops_cmd->add_option("--frames-per-avatar", crops.set.frames_per_avatar, "Renders per avatar")
-      ->capture_default_str();
-  AddAnchorOptions(crops_cmd, &crops.set.anchors);
-  std::string crops_mix = ae::FormatDistributionMix(crops.set.mix);
-  crops_cmd->add_option("--mix", crops_mix, "Expression distributions by share, NAME=SHARE,...")
-      ->capture_default_str();
-  crops_cmd->add_option("--expression-seed", crops.set.expression_seed, "Expression seed")
-      ->capture_default_str();
-  crops_cmd->add_option("--jitter-seed", crops.set.jitter_seed, "Pose/lighting/crop jitter seed")
-      ->capture_default_str();
+  std::string crops_mix;
+  AddRenderSetOptions(crops_cmd, &crops.set, &crops_mix);
   crops_cmd->add_option("--model", crops.model, "Model placing the crops (default: installed)");
   crops_cmd->add_option("--region", crops.region, "Scheme region the network fits")
       ->capture_default_str();
