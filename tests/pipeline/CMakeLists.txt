@@ -148,7 +148,7 @@ add_dependencies(scheme_regions_cli_test avatar-eval avatars demo_sequences)
 # A neural avatar (an ONNX decoder written by python3-onnx) through the CLI.
 ae_add_test(NAME neural_avatar_cli_test SOURCES neural_avatar_cli_test.cpp
   LIBS ae_decoder nlohmann_json::nlohmann_json
-  SLOW_CASES "NeuralAvatarCli.ScoresLikeTheGltfAvatarAndGtAgainstItselfIsExact")
+  SLOW_CASES "NeuralAvatarCli.ScoresLikeTheGltfAvatarAndGtAgainstItselfIsExact:NeuralAvatarCli.ThreadsAndShardsGiveTheSameBytes")
 target_compile_definitions(neural_avatar_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(neural_avatar_cli_test avatar-eval avatars demo_sequences landmark_model)
 

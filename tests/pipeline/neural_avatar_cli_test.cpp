@@ -140,6 +140,33 @@ TEST(NeuralAvatarCli, ScoresLikeTheGltfAvatarAndGtAgainstItselfIsExact) {
   EXPECT_GT(g["mouth.mse_px2"]["value"].get<double>(), 0.1);
 }
 
+// Batches are cut from the window's start, so shards group frames otherwise
+// than the whole run does: the bytes must not change (rows are decoded
+// independently), nor with the thread count.
+TEST(NeuralAvatarCli, ThreadsAndShardsGiveTheSameBytes) {
+  if (!HavePythonOnnx()) GTEST_SKIP() << "/usr/bin/python3 with numpy and onnx is missing";
+  const std::string dir = test::FreshTmpDir("neural_shards");
+  ASSERT_TRUE(WriteNeuralAvatar(dir));
+  const std::string base = "score --avatar " + dir + "/jaw.neural.json --gt " + dir +
+                           "/gt2.npy --pred " + dir + "/pred2.npy --detector image" +
+                           " --landmark-model " + std::string(AE_ASSET_DIR) +
+                           "/landmarks/kazemi100.dat --bootstrap 0 --no-cache";
+  for (const std::string& run : {" --frames 50:90 --threads 1 --out " + dir + "/t1",
+                                 " --frames 50:90 --threads 2 --out " + dir + "/t2",
+                                 " --frames 50:67 --threads 2 --out " + dir + "/a",
+                                 " --frames 67:90 --threads 2 --out " + dir + "/b"}) {
+    const test::CliRun r = test::RunCli(base + run);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const test::CliRun m = test::RunCli("merge --out " + dir + "/ab " + dir + "/a/results.json " +
+                                      dir + "/b/results.json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const std::string whole = test::ReadWholeFile(dir + "/t1/results.json");
+  ASSERT_FALSE(whole.empty());
+  EXPECT_EQ(test::ReadWholeFile(dir + "/t2/results.json"), whole);
+  EXPECT_EQ(test::ReadWholeFile(dir + "/ab/results.json"), whole);
+}
+
 TEST(NeuralAvatarCli, ABadSequenceOrDescriptorIsOneLineAndNoOutput) {
   if (!HavePythonOnnx()) GTEST_SKIP() << "/usr/bin/python3 with numpy and onnx is missing";
   const std::string dir = test::FreshTmpDir("neural_errors");
