@@ -271,6 +271,60 @@ TEST(NeuralAvatar, ListedVerticesAndATextureDelta) {
             std::string::npos);
 }
 
+// A decoder PyTorch exported (tests/data/neural/make_torch_decoder.py: Gemm
+// with transB, LeakyRelu, ConvTranspose, bilinear upsampling, dynamic batch)
+// gives what PyTorch computed for the same codes.
+TEST(NeuralAvatar, APyTorchExportGivesWhatPyTorchComputed) {
+  const std::string data = std::string(AE_TEST_DATA_DIR) + "/neural";
+  const std::string dir = test::FreshTmpDir("torch_export");
+  std::vector<int64_t> idx;
+  for (int i = 0; i < 8; ++i) idx.push_back(1000 * i + 3);
+  WriteNpyI64(dir + "/idx.npy", {8}, idx.data());
+  const json j = {
+      {"schema", "avatar-eval/neural-avatar"},
+      {"version", 1},
+      {"template", kAmara},
+      {"decoder", data + "/torch_decoder.onnx"},
+      {"batch", 2},
+      {"inputs", {{"coefficients", {{"name", "code"}, {"count", 16}}}}},
+      {"outputs",
+       {{"vertices", {{"name", "offsets"}, {"kind", "offsets"}, {"indices", "idx.npy"}}},
+        {"textures",
+         {{{"name", "texture"},
+           {"texture", 0},
+           {"layout", "NCHW"},
+           {"kind", "delta"},
+           {"rect", {300, 400, 16, 16}}}}}}}};
+  LoadOptions o;
+  o.load_texture_basis = false;
+  const Avatar a = LoadAvatar(Write(dir, "torch.json", j), o);
+  const NpyArray codes = ReadNpy(data + "/torch_decoder.codes.npy");
+  const NpyArray offsets = ReadNpy(data + "/torch_decoder.offsets.npy");
+  const NpyArray texture = ReadNpy(data + "/torch_decoder.texture.npy");
+  ASSERT_EQ(codes.shape, (std::vector<size_t>{3, 16}));
+  std::vector<Frame> frames(3);
+  Decoder(a).DecodeBatch(codes.data.data(), 16, 3, frames.data(), "codes", 0);
+  const Texture& base = a.textures[0];
+  const size_t ch = static_cast<size_t>(base.channels);
+  int compared = 0;
+  for (int f = 0; f < 3; ++f) {
+    for (int k = 0; k < 8; ++k)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(frames[f].positions[idx[k]][c] - a.positions[idx[k]][c],
+                    offsets.data[(f * 8 + k) * 3 + c], 1e-7);
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) {
+          const size_t t = ((static_cast<size_t>(400 + y)) * base.width + 300 + x) * ch + c;
+          const float want = base.data[t] + texture.data[((f * 3 + c) * 16 + y) * 16 + x];
+          if (want <= 0.0f || want >= 1.0f) continue;  // clamped
+          EXPECT_NEAR(frames[f].textures[0].data[t], want, 1e-6);
+          ++compared;
+        }
+  }
+  EXPECT_GT(compared, 2000);
+}
+
 TEST(NeuralAvatar, AnOutputOfTheWrongShapeIsNamedAtLoad) {
   AE_NEED_TOY(toy);
   const std::string dir = test::FreshTmpDir("short");
