@@ -325,6 +325,37 @@ TEST(NeuralAvatar, APyTorchExportGivesWhatPyTorchComputed) {
   EXPECT_GT(compared, 2000);
 }
 
+// The view direction (DAMs' view-dependent texture input) is the unit vector
+// from the template's bounding-box centre to the camera, in the decoder's
+// frame; the neutral code is the descriptor's.
+TEST(NeuralAvatar, ViewDirectionAndNeutralCode) {
+  AE_NEED_TOY(toy);
+  const std::string dir = test::FreshTmpDir("view");
+  json j = Descriptor(toy + "/view.onnx");
+  j["inputs"]["viewDirection"] = {{"name", "view"}};
+  j["neutral"] = {0.25, -0.5};
+  const Avatar a = LoadAvatar(Write(dir, "a.json", j), Geometry());
+  EXPECT_EQ(a.NeutralCoefficients(), (std::vector<float>{0.25f, -0.5f}));
+  ASSERT_TRUE(a.camera.has_value());
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const glm::vec3& p : a.positions) {
+    lo = glm::min(lo, glm::dvec3(p));
+    hi = glm::max(hi, glm::dvec3(p));
+  }
+  const glm::dvec3 want =
+      glm::normalize(glm::dvec3(a.camera->camera_to_world[3]) - 0.5 * (lo + hi));
+  const Frame f = Decoder(a).Decode(std::vector<float>{0.0f, 0.0f});
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(f.positions[0][k] - a.positions[0][k], want[k], 1e-6);
+  EXPECT_GT(want.z, 0.9);  // the camera is in front of the face
+  // In a decoder frame rotated 90 degrees about Y the same direction reads
+  // (-z, y, x).
+  j["outputs"]["vertices"]["matrix"] = {0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1};
+  const Avatar b = LoadAvatar(Write(dir, "b.json", j), Geometry());
+  const Frame g = Decoder(b).Decode(std::vector<float>{0.0f, 0.0f});
+  // vertex 0's offset is the decoder-frame view mapped back to the world.
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.positions[0][k] - b.positions[0][k], want[k], 1e-6);
+}
+
 TEST(NeuralAvatar, AnOutputOfTheWrongShapeIsNamedAtLoad) {
   AE_NEED_TOY(toy);
   const std::string dir = test::FreshTmpDir("short");

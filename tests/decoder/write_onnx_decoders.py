@@ -153,6 +153,19 @@ def toy(d, v, c):
         [const("w3", w[:, :9].copy()), const("vshape", np.array([-1, 3, 3], np.int64)),
          const("t", t), const("tshape", np.array([-1, 3, 4, 8], np.int64))])
     save(graph, os.path.join(d, "listed.onnx"))
+    # A view-dependent decoder: verts = code @ w + view @ vw, vw putting the
+    # view direction (x, y, z) into vertex 0's offset.
+    vw = np.zeros((3, 3 * v), np.float32)
+    vw[0, 0] = vw[1, 1] = vw[2, 2] = 1.0
+    view = helper.make_tensor_value_info("view", TensorProto.FLOAT, ["N", 3])
+    nodes = [helper.make_node("MatMul", ["code", "w"], ["a"]),
+             helper.make_node("MatMul", ["view", "vw"], ["b"]),
+             helper.make_node("Add", ["a", "b"], ["verts"])]
+    graph = helper.make_graph(
+        nodes, "view", [code, view],
+        [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", 3 * v])],
+        [const("w", w), const("vw", vw)])
+    save(graph, os.path.join(d, "view.onnx"))
     # An operator OpenCV 4.6 has no layer for, in front of the same MatMul.
     nodes = [helper.make_node("MatMul", ["code", "w"], ["mm"]),
              helper.make_node("Hardmax", ["mm"], ["verts"], axis=1)]
