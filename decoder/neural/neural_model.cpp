@@ -359,6 +359,12 @@ NeuralModel ReadNeuralModel(const std::string& descriptor_path) {
       throw InputError(m.indices_path + ": outputs.vertices.indices: no indices");
   }
   m.onnx = ReadOnnxInfo(m.decoder_path);
+  if (!m.onnx.external_data.empty())
+    throw InputError(m.decoder_path + ": initializer " + m.onnx.external_data[0] + " and " +
+                     std::to_string(m.onnx.external_data.size() - 1) +
+                     " more keep their weights in external files, which OpenCV 4.6 dnn does "
+                     "not read: save the model as one file (onnx.save(model, path, "
+                     "save_as_external_data=False))");
   CheckAgainstOnnx(m);
   return m;
 }

@@ -112,6 +112,12 @@ OnnxModelInfo ReadOnnxInfo(const std::string& path) {
   std::set<std::string> initializers;
   for (const auto& t : g.initializer()) {
     initializers.insert(t.name());
+    if (t.data_location() == onnx::TensorProto::EXTERNAL) {
+      std::string file = "?";
+      for (const auto& e : t.external_data())
+        if (e.key() == "location") file = e.value();
+      info.external_data.push_back(t.name() + " (" + file + ")");
+    }
     int64_t n = 1;
     for (int64_t d : t.dims()) n *= d;
     info.parameters += n;

@@ -37,6 +37,9 @@ struct OnnxModelInfo {
   std::map<std::string, int> operators;  // op_type -> node count
   int64_t parameters = 0;                // elements over all initializers
   int64_t nodes = 0;
+  // Initializers whose data lives in other files (ONNX external data, as
+  // onnx.save(..., save_as_external_data=True) writes models over 2 GB).
+  std::vector<std::string> external_data;  // "tensor name (file)"
 
   int64_t default_opset() const;  // opsets[""] (or "ai.onnx"), 0 if absent
   const OnnxTensorInfo* FindInput(const std::string& name) const;

@@ -387,6 +387,17 @@ TEST(NeuralAvatar, AModelThatRunsOnlyOneFrameAtATimeIsRefusedAtLoad) {
   EXPECT_EQ(ErrorOf(Write(dir, "b.json", j)), "");
 }
 
+TEST(NeuralAvatar, WeightsInAnExternalDataFileAreRefusedWithTheFix) {
+  AE_NEED_TOY(toy);
+  const std::string dir = test::FreshTmpDir("external");
+  const std::string e = ErrorOf(Write(dir, "a.json", Descriptor(toy + "/external.onnx")));
+  EXPECT_NE(e.find("external.onnx: initializer w (external.onnx.data) and 0 more keep their "
+                   "weights in external files"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("save_as_external_data=False"), std::string::npos) << e;
+}
+
 TEST(NeuralAvatar, AnOperatorOpenCvCannotImportIsNamed) {
   AE_NEED_TOY(toy);
   const std::string dir = test::FreshTmpDir("unsupported");

@@ -166,6 +166,10 @@ def toy(d, v, c):
         [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", 3 * v])],
         [const("w", w), const("vw", vw)])
     save(graph, os.path.join(d, "view.onnx"))
+    # The offsets decoder with its weights in an external data file.
+    m = onnx.load(os.path.join(d, "offsets.onnx"))
+    onnx.save(m, os.path.join(d, "external.onnx"), save_as_external_data=True,
+              all_tensors_to_one_file=True, location="external.onnx.data", size_threshold=0)
     # An operator OpenCV 4.6 has no layer for, in front of the same MatMul.
     nodes = [helper.make_node("MatMul", ["code", "w"], ["mm"]),
              helper.make_node("Hardmax", ["mm"], ["verts"], axis=1)]
