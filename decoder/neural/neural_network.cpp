@@ -48,6 +48,7 @@ struct NeuralNetwork::Impl {
   mutable cv::dnn::Net net;
   std::vector<cv::String> output_names;  // vertices, [normals], textures...
   int batch = 1;
+  bool fixed_batch = false;  // the file fixes the batch dimension to `batch`
   int vertex_count = 0;
   int out_vertices = 0;     // vertices the outputs cover (indices, or all)
   std::vector<float> view;  // 3 floats, or empty
@@ -158,8 +159,10 @@ NeuralNetwork::NeuralNetwork(const Avatar& avatar) {
   // A batch dimension the file fixes decides the batch.
   s.batch = m.batch;
   const OnnxTensorInfo* in = m.onnx.FindInput(m.coefficients_input);
-  if (in && in->has_shape && !in->dims.empty() && in->dims[0] > 0)
+  if (in && in->has_shape && !in->dims.empty() && in->dims[0] > 0) {
     s.batch = static_cast<int>(in->dims[0]);
+    s.fixed_batch = true;
+  }
 
   const glm::dmat3 lin(m.matrix);
   s.linear = lin * m.unit;
@@ -181,7 +184,7 @@ NeuralNetwork::NeuralNetwork(const Avatar& avatar) {
 
   // One probe run on the neutral code: two rows when the batch is free, so a
   // model that only runs one row at a time is refused at load, not mid-run.
-  const int probe = s.batch == m.batch ? std::min(2, s.batch) : s.batch;
+  const int probe = s.fixed_batch ? s.batch : std::min(2, s.batch);
   std::vector<float> codes;
   const std::vector<float> neutral = avatar.NeutralCoefficients();
   for (int i = 0; i < probe; ++i) codes.insert(codes.end(), neutral.begin(), neutral.end());
@@ -232,7 +235,7 @@ void NeuralNetwork::Decode(const float* codes, int n, Frame* frames, const std::
   for (int b0 = 0; b0 < n; b0 += s.batch) {
     const int rows = std::min(s.batch, n - b0);
     // A batch the file fixes is filled up with copies of the last row.
-    const int run = s.batch == m.batch ? rows : s.batch;
+    const int run = s.fixed_batch ? s.batch : rows;
     const float* in = codes + static_cast<size_t>(b0) * d;
     if (run != rows) {
       padded.assign(in, in + static_cast<size_t>(rows) * d);

@@ -164,6 +164,29 @@ TEST(NeuralAvatar, BatchesGiveTheBytesOfSingleFramesAtAnyThreadCount) {
   cv::setNumThreads(threads);
 }
 
+// A file that fixes the batch (4) decides it; a short batch is filled up
+// with copies of its last row and gives the bytes of the free-batch model.
+TEST(NeuralAvatar, ABatchTheFileFixesIsFilledUp) {
+  AE_NEED_TOY(toy);
+  const std::string dir = test::FreshTmpDir("fixed4");
+  const Avatar fixed =
+      LoadAvatar(Write(dir, "a.json", Descriptor(toy + "/fixed4.onnx")), Geometry());
+  const Avatar free =
+      LoadAvatar(Write(dir, "b.json", Descriptor(toy + "/offsets.onnx")), Geometry());
+  const Decoder df(fixed), dd(free);
+  EXPECT_EQ(df.preferred_batch(), 4);
+  const std::vector<float> codes = {0.5f,  1.0f,  -1.0f, 2.0f,  3.0f,
+                                    -0.5f, 0.25f, 0.75f, -2.0f, 1.5f};
+  std::vector<Frame> a(5), b(5);
+  df.DecodeBatch(codes.data(), 2, 5, a.data(), "seq", 0);
+  dd.DecodeBatch(codes.data(), 2, 5, b.data(), "seq", 0);
+  for (int i = 0; i < 5; ++i)
+    EXPECT_EQ(std::memcmp(a[i].positions.data(), b[i].positions.data(),
+                          a[i].positions.size() * sizeof(glm::vec3)),
+              0)
+        << i;
+}
+
 TEST(NeuralAvatar, PositionsInAnotherUnitAndFrame) {
   AE_NEED_TOY(toy);
   const std::string dir = test::FreshTmpDir("unit_frame");

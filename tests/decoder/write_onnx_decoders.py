@@ -166,6 +166,13 @@ def toy(d, v, c):
         [helper.make_tensor_value_info("verts", TensorProto.FLOAT, ["N", 3 * v])],
         [const("w", w), const("vw", vw)])
     save(graph, os.path.join(d, "view.onnx"))
+    # The offsets decoder with a batch of 4 fixed in the file.
+    graph = helper.make_graph(
+        [helper.make_node("MatMul", ["code", "w"], ["verts"])], "fixed4",
+        [helper.make_tensor_value_info("code", TensorProto.FLOAT, [4, c])],
+        [helper.make_tensor_value_info("verts", TensorProto.FLOAT, [4, 3 * v])],
+        [const("w", w)])
+    save(graph, os.path.join(d, "fixed4.onnx"))
     # The offsets decoder with its weights in an external data file.
     m = onnx.load(os.path.join(d, "offsets.onnx"))
     onnx.save(m, os.path.join(d, "external.onnx"), save_as_external_data=True,
