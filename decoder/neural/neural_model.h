@@ -34,9 +34,10 @@
 // - vertices: (N, V, 3) or (N, 3 V) float32 in `unit` in the decoder's
 //   frame; with `indices` (an int64 .npy of K distinct template vertex
 //   indices) (N, K, 3) or (N, 3 K) for those vertices only, the others
-//   keeping the template's positions (a decoder of the face's moving part); world = matrix * (unit
-//   * p) with `matrix` column-major (the glTF node.matrix convention), identity by default.
-//   "offsets" are added to the template's neutral positions after the same mapping (linear part);
+//   keeping the template's positions (a decoder of the face's moving part);
+//   world = matrix * (unit * p) with `matrix` column-major (the glTF
+//   node.matrix convention), identity by default; "offsets" are added to the
+//   template's neutral positions after the same mapping (linear part only);
 // - normals: like vertices (normalised after the inverse-transpose of the
 //   matrix); without them normals are area-weighted from the positions;
 // - each texture: (N, 3, H, W) or (N, H, W, 3), H x W = the rect's size
