@@ -146,13 +146,13 @@ target_compile_definitions(scheme_regions_cli_test PRIVATE AE_CLI="$<TARGET_FILE
 add_dependencies(scheme_regions_cli_test avatar-eval avatars demo_sequences)
 
 # A neural avatar (an ONNX decoder written by python3-onnx) through the CLI.
+# CLI end to end (seconds per case): slow, to keep the fast subset in budget.
 ae_add_test(NAME neural_avatar_cli_test SOURCES neural_avatar_cli_test.cpp
-  LIBS ae_decoder nlohmann_json::nlohmann_json
-  SLOW_CASES "NeuralAvatarCli.ScoresLikeTheGltfAvatarAndGtAgainstItselfIsExact:NeuralAvatarCli.ThreadsAndShardsGiveTheSameBytes")
+  LIBS ae_decoder nlohmann_json::nlohmann_json LABEL slow)
 target_compile_definitions(neural_avatar_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(neural_avatar_cli_test avatar-eval avatars demo_sequences landmark_model)
 
 # `avatar-eval decode` (vertices and texels as .npy).
-ae_add_test(NAME decode_cli_test SOURCES decode_cli_test.cpp LIBS ae_decoder)
+ae_add_test(NAME decode_cli_test SOURCES decode_cli_test.cpp LIBS ae_decoder LABEL slow)
 target_compile_definitions(decode_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(decode_cli_test avatar-eval avatars demo_sequences)

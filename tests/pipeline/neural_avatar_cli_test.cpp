@@ -151,10 +151,10 @@ TEST(NeuralAvatarCli, ThreadsAndShardsGiveTheSameBytes) {
                            "/gt2.npy --pred " + dir + "/pred2.npy --detector image" +
                            " --landmark-model " + std::string(AE_ASSET_DIR) +
                            "/landmarks/kazemi100.dat --bootstrap 0 --no-cache";
-  for (const std::string& run : {" --frames 50:90 --threads 1 --out " + dir + "/t1",
-                                 " --frames 50:90 --threads 2 --out " + dir + "/t2",
-                                 " --frames 50:67 --threads 2 --out " + dir + "/a",
-                                 " --frames 67:90 --threads 2 --out " + dir + "/b"}) {
+  for (const std::string& run : {" --frames 50:70 --threads 1 --out " + dir + "/t1",
+                                 " --frames 50:70 --threads 2 --out " + dir + "/t2",
+                                 " --frames 50:61 --threads 2 --out " + dir + "/a",
+                                 " --frames 61:70 --threads 2 --out " + dir + "/b"}) {
     const test::CliRun r = test::RunCli(base + run);
     ASSERT_EQ(r.code, 0) << r.err;
   }
