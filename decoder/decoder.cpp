@@ -41,10 +41,6 @@ void ClampRect(const TextureBasisLayer& l, Texture* dst) {
   }
 }
 
-std::string FramePrefix(const std::string& context, long frame_index) {
-  return frame_index >= 0 ? context + ": frame " + std::to_string(frame_index) : context;
-}
-
 }  // namespace
 
 Decoder::Decoder(const Avatar& avatar) : avatar_(avatar) {

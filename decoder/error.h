@@ -31,4 +31,10 @@ inline Error InputError(const std::string& m) { return Error(Error::Kind::kInput
 inline Error IoError(const std::string& m) { return Error(Error::Kind::kIo, m); }
 inline Error InternalError(const std::string& m) { return Error(Error::Kind::kInternal, m); }
 
+// "<context>: frame <i>" (or just the context for frame_index < 0), the
+// prefix of a per-frame message.
+inline std::string FramePrefix(const std::string& context, long frame_index) {
+  return frame_index >= 0 ? context + ": frame " + std::to_string(frame_index) : context;
+}
+
 }  // namespace ae

@@ -29,6 +29,7 @@
 #include "decoder/gltf_meshopt.h"
 #include "decoder/neural/neural_avatar.h"
 #include "decoder/neural/neural_model.h"
+#include "decoder/srgb.h"
 #include "decoder/template_mesh.h"
 #include "decoder/texture_basis.h"
 #include "decoder/texture_transform.h"
@@ -349,10 +350,6 @@ double NormalizedValue(double v, int ct) {
     default:
       return v;
   }
-}
-
-float SrgbToLinear(float s) {
-  return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
 }
 
 // Keeps encoded image bytes for decoding after the parse (tinygltf's stb path

@@ -282,24 +282,24 @@ void CheckAgainstOnnx(const NeuralModel& m) {
   const OnnxModelInfo& o = m.onnx;
   const std::string& d = m.descriptor_path;
   const std::string file = fs::path(m.decoder_path).filename().string();
-  auto input = [&](const std::string& field, const std::string& name) {
-    const OnnxTensorInfo* t = o.FindInput(name);
+  // The graph input or output `name` that `field` names, float32.
+  auto find = [&](const std::string& field, const std::string& name, bool is_input) {
+    const char* kind = is_input ? "input" : "output";
+    const OnnxTensorInfo* t = is_input ? o.FindInput(name) : o.FindOutput(name);
     if (!t)
-      throw InputError(d + ": " + field + " = \"" + name + "\": the decoder " + file +
-                       " has no input \"" + name + "\" (inputs: " + o.InputNames() + ")");
+      throw InputError(d + ": " + field + " = \"" + name + "\": the decoder " + file + " has no " +
+                       kind + " \"" + name + "\" (" + kind +
+                       "s: " + (is_input ? o.InputNames() : o.OutputNames()) + ")");
     if (t->element_type != "float32" && t->element_type != "undefined")
-      throw InputError(d + ": " + field + " = \"" + name + "\": the decoder's input is " +
+      throw InputError(d + ": " + field + " = \"" + name + "\": the decoder's " + kind + " is " +
                        t->element_type + ", expected float32");
     return t;
   };
+  auto input = [&](const std::string& field, const std::string& name) {
+    return find(field, name, true);
+  };
   auto output = [&](const std::string& field, const std::string& name) {
-    const OnnxTensorInfo* t = o.FindOutput(name);
-    if (!t)
-      throw InputError(d + ": " + field + " = \"" + name + "\": the decoder " + file +
-                       " has no output \"" + name + "\" (outputs: " + o.OutputNames() + ")");
-    if (t->element_type != "float32" && t->element_type != "undefined")
-      throw InputError(d + ": " + field + " = \"" + name + "\": the decoder's output is " +
-                       t->element_type + ", expected float32");
+    find(field, name, false);
   };
   const OnnxTensorInfo* c = input("inputs.coefficients.name", m.coefficients_input);
   if (c->has_shape) {

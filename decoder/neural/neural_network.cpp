@@ -14,6 +14,7 @@
 
 #include "decoder/error.h"
 #include "decoder/neural/neural_model.h"
+#include "decoder/srgb.h"
 #include "decoder/vertex_normals.h"
 
 namespace ae {
@@ -29,14 +30,6 @@ std::string ShapeOf(const cv::Mat& m) {
   std::string s = "(";
   for (int i = 0; i < m.dims; ++i) s += (i ? ", " : "") + std::to_string(m.size[i]);
   return s + ")";
-}
-
-float SrgbToLinear(float s) {
-  return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
-}
-
-std::string FramePrefix(const std::string& context, long frame) {
-  return frame >= 0 ? context + ": frame " + std::to_string(frame) : context;
 }
 
 }  // namespace
