@@ -90,7 +90,8 @@ struct CnnPartModel::Impl {
   cv::dnn::Net net;
   std::vector<uint8_t> patches;
   std::vector<int> corners;
-  cv::Mat blob;  // (K, 3, P, P) float input, reused by every Fit
+  std::vector<PixelRect> rects;  // the patches' pixels, requested before they are read
+  cv::Mat blob;                  // (K, 3, P, P) float input, reused by every Fit
 };
 
 CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& indices)
@@ -137,6 +138,12 @@ CnnPartModel::~CnnPartModel() = default;
 const CnnPartInfo& CnnPartModel::info() const { return impl_->info; }
 
 bool CnnPartModel::Fit(const Image& image, float* xy) {
+  FullImageSource source(image);
+  return Fit(source, xy);
+}
+
+bool CnnPartModel::Fit(PixelSource& source, float* xy) {
+  const Image& image = source.image();
   const int p = impl_->info.patch_size, scale = impl_->info.scale, block = p * scale;
   const int k = static_cast<int>(impl_->indices.size());
   std::vector<int>& corner = impl_->corners;
@@ -144,12 +151,17 @@ bool CnnPartModel::Fit(const Image& image, float* xy) {
   bool any = false;
   for (int pass = 0; pass < impl_->info.passes; ++pass) {
     impl_->patches.clear();
+    impl_->rects.clear();
     for (int i = 0; i < k; ++i) {
       const int l = impl_->indices[i];
       if (!CnnPatchCorner(xy[2 * l], xy[2 * l + 1], block, &corner[2 * i], &corner[2 * i + 1]))
         return any;
-      AppendCnnPatch(image, corner[2 * i], corner[2 * i + 1], p, scale, &impl_->patches);
+      impl_->rects.push_back(
+          {corner[2 * i], corner[2 * i + 1], corner[2 * i] + block, corner[2 * i + 1] + block});
     }
+    source.Need(impl_->rects.data(), impl_->rects.size());
+    for (int i = 0; i < k; ++i)
+      AppendCnnPatch(image, corner[2 * i], corner[2 * i + 1], p, scale, &impl_->patches);
     cv::Mat& blob = impl_->blob;
     float* b = blob.ptr<float>();
     const size_t plane = static_cast<size_t>(p) * p;

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "landmarks/detector.h"
+#include "landmarks/pixel_source.h"
 #include "render/image.h"
 
 namespace ae {
@@ -82,6 +83,8 @@ class CnnPartModel {
   // fit: false when that is the first pass (`xy` untouched), else true with
   // the last complete pass's points.
   bool Fit(const Image& image, float* xy);
+  // The same, requesting every patch's pixels from `source` first.
+  bool Fit(PixelSource& source, float* xy);
 
   const CnnPartInfo& info() const;
 

@@ -1,6 +1,7 @@
 #include "landmarks/cv_image.h"
 
 #include <algorithm>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -31,19 +32,29 @@ cv::Mat EncodeBgr8(const Image& image, const cv::Rect& roi) {
   return out;
 }
 
-cv::Mat DownscaledGray8(const Image& image, int factor) {
+cv::Mat CoarseGray8(PixelSource& source, int factor) {
+  const Image& image = source.image();
   const Srgb8Encoder& enc = Srgb8Encoder::Get();
-  const int w = image.width / factor, h = image.height / factor;
+  const int w = image.width / factor, h = image.height / factor, half = factor / 2;
+  std::vector<PixelRect> rects;
+  rects.reserve(static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int x0 = x * factor + half, y0 = y * factor + half;
+      rects.push_back({x0, y0, x0 + 4, y0 + 4});
+    }
+  source.Need(rects.data(), rects.size());
   cv::Mat bgr(h, w, CV_8UC3);
-  const float inv = 1.0f / static_cast<float>(factor * factor);
+  const float inv = 1.0f / 16.0f;
   for (int y = 0; y < h; ++y) {
     uint8_t* dst = bgr.ptr<uint8_t>(y);
     for (int x = 0; x < w; ++x) {
       float s[3] = {0, 0, 0};
-      for (int dy = 0; dy < factor; ++dy) {
-        const float* src = image.rgb.data() +
-                           (static_cast<size_t>(y * factor + dy) * image.width + x * factor) * 3;
-        for (int dx = 0; dx < factor; ++dx) {
+      for (int dy = 0; dy < 4; ++dy) {
+        const float* src =
+            image.rgb.data() +
+            (static_cast<size_t>(y * factor + half + dy) * image.width + x * factor + half) * 3;
+        for (int dx = 0; dx < 4; ++dx) {
           s[0] += src[3 * dx];
           s[1] += src[3 * dx + 1];
           s[2] += src[3 * dx + 2];

@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "landmarks/pixel_source.h"
 #include "render/image.h"
 
 namespace ae {
@@ -12,10 +13,14 @@ namespace ae {
 // to the image), encoded exactly as the PNG writer would.
 cv::Mat EncodeBgr8(const Image& image, const cv::Rect& roi);
 
-// Gray 8-bit (CV_8UC1) of the image shrunk by an integer `factor`: each output
-// pixel is the mean linear RGB of a factor x factor block, sRGB encoded, then
-// converted with OpenCV's BGR->gray weights. Size floor(W/f) x floor(H/f).
-cv::Mat DownscaledGray8(const Image& image, int factor);
+// Gray 8-bit (CV_8UC1) face-finding image, `factor` (a multiple of 8) times
+// smaller than the source: output pixel (x, y) is the mean linear RGB of the
+// 4x4 pixel block whose top-left corner is its cell's centre, (f x + f/2,
+// f y + f/2), sRGB encoded, then converted with OpenCV's BGR->gray weights.
+// Size floor(W/f) x floor(H/f). One block of each f x f cell (a quarter of
+// the pixels at f = 8) is what the face pass costs on-demand rendering,
+// instead of the whole frame a full box filter reads (issue 14).
+cv::Mat CoarseGray8(PixelSource& source, int factor);
 
 // The region of the image the facemark reads around a face box (x, y, w, h):
 // x in [x - 0.05w, x + 1.05w), y in [y, y + 1.15h), clipped to the image: it

@@ -107,8 +107,8 @@ std::string HashFile(const std::string& path) {
 }
 
 std::string FaceFinderOptions::Validate() const {
-  if (downscale < 1 || downscale > 16)
-    return "face.downscale = " + std::to_string(downscale) + ": must be in [1, 16]";
+  if (downscale != 8 && downscale != 16)
+    return "face.downscale = " + std::to_string(downscale) + ": must be 8 or 16";
   if (!(scale_factor > 1.0 && scale_factor < 2.0))
     return "face.scale_factor = " + std::to_string(scale_factor) + ": must be in (1, 2)";
   if (min_neighbors < 0) return "face.min_neighbors = " + std::to_string(min_neighbors) + ": < 0";
@@ -135,12 +135,18 @@ FaceFinder::FaceFinder(const FaceFinderOptions& options) : impl_(new Impl) {
 FaceFinder::~FaceFinder() = default;
 
 bool FaceFinder::Find(const Image& image, FaceBox* box) {
+  FullImageSource source(image);
+  return Find(source, box);
+}
+
+bool FaceFinder::Find(PixelSource& source, FaceBox* box) {
   const FaceFinderOptions& o = impl_->options;
+  const Image& image = source.image();
   if (image.width <= 0 || image.height <= 0 || image.rgb.size() != image.pixel_count() * 3)
     throw InputError("face finder: image " + std::to_string(image.width) + "x" +
                      std::to_string(image.height) + " has " + std::to_string(image.rgb.size()) +
                      " rgb values, expected 3 per pixel");
-  const cv::Mat small = DownscaledGray8(image, o.downscale);
+  const cv::Mat small = CoarseGray8(source, o.downscale);
   if (small.rows < 8 || small.cols < 8) return false;
   cv::Mat eq;
   cv::equalizeHist(small, eq);
@@ -199,17 +205,20 @@ Facemark LoadFacemark(const std::string& path, bool native) {
 
 // Fits `f` in `box`; writes f.mean.size() points to `xy`. False when the
 // facemark crop is empty.
-bool Fit(const Image& image, const FaceBox& box, Facemark& f, float* xy, DetectorTimings* t) {
+bool Fit(PixelSource& source, const FaceBox& box, Facemark& f, float* xy, DetectorTimings* t) {
   using Clock = std::chrono::steady_clock;
   const auto ta = Clock::now();
+  const Image& image = source.image();
   const cv::Rect crop =
       FacemarkCrop(box.x, box.y, box.width, box.height, image.width, image.height);
   if (crop.width <= 0 || crop.height <= 0) return false;
   if (f.native) {
-    f.native->Fit(image, FaceBox{crop.x, crop.y, crop.width, crop.height}, box, xy);
+    f.native->Fit(source, FaceBox{crop.x, crop.y, crop.width, crop.height}, box, xy);
     t->fit_ms += Ms(ta, Clock::now());
     return true;
   }
+  const PixelRect all{crop.x, crop.y, crop.x + crop.width, crop.y + crop.height};
+  source.Need(&all, 1);
   const cv::Mat bgr = EncodeBgr8(image, crop);
   const auto tb = Clock::now();
   t->convert_ms += Ms(ta, tb);
@@ -315,25 +324,31 @@ const std::string& LandmarkDetector::model_hash() const { return impl_->hash; }
 const DetectorTimings& LandmarkDetector::last_timings() const { return impl_->timings; }
 
 bool LandmarkDetector::Detect(const Image& image, float* xy, FaceBox* box_out) {
+  FullImageSource source(image);
+  return Detect(source, xy, box_out);
+}
+
+bool LandmarkDetector::Detect(PixelSource& source, float* xy, FaceBox* box_out) {
   using Clock = std::chrono::steady_clock;
+  const Image& image = source.image();
   impl_->timings = {};
   const auto t0 = Clock::now();
   FaceBox box;
-  const bool found = impl_->finder->Find(image, &box);
+  const bool found = impl_->finder->Find(source, &box);
   impl_->timings.face_ms = Ms(t0, Clock::now());
   if (!found) return false;
-  if (!Fit(image, box, impl_->face, xy, &impl_->timings)) return false;
+  if (!Fit(source, box, impl_->face, xy, &impl_->timings)) return false;
   if (impl_->passes == 2) {
     FaceBox second;
     if (BoxFromShape(impl_->face.mean, xy, image.width, image.height, &second) &&
-        Fit(image, second, impl_->face, xy, &impl_->timings))
+        Fit(source, second, impl_->face, xy, &impl_->timings))
       box = second;
   }
   for (Facemark& part : impl_->parts) {
     FaceBox pb;
     if (!PartBox(xy, part.indices, &pb)) continue;
     impl_->part_xy.resize(2 * part.indices.size());
-    if (!Fit(image, pb, part, impl_->part_xy.data(), &impl_->timings)) continue;
+    if (!Fit(source, pb, part, impl_->part_xy.data(), &impl_->timings)) continue;
     for (size_t k = 0; k < part.indices.size(); ++k) {
       xy[2 * part.indices[k]] = impl_->part_xy[2 * k];
       xy[2 * part.indices[k] + 1] = impl_->part_xy[2 * k + 1];
@@ -341,7 +356,7 @@ bool LandmarkDetector::Detect(const Image& image, float* xy, FaceBox* box_out) {
   }
   if (!impl_->cnn_parts.empty()) {
     const auto tc = Clock::now();
-    for (auto& cnn : impl_->cnn_parts) cnn->Fit(image, xy);
+    for (auto& cnn : impl_->cnn_parts) cnn->Fit(source, xy);
     impl_->timings.cnn_ms = Ms(tc, Clock::now());
   }
   if (box_out) *box_out = box;

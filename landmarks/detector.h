@@ -1,6 +1,6 @@
 // Image landmarks: the landmark tracker of the paper's protocol, run on the
-// rendered pixels alone. An OpenCV Haar cascade finds the face on a downscaled
-// copy of the image; an OpenCV FacemarkKazemi model (an ensemble of regression
+// rendered pixels alone. An OpenCV Haar cascade finds the face on a coarse
+// image of one 4x4 block per 8x8 cell; an OpenCV FacemarkKazemi model (an ensemble of regression
 // trees, trained by landmarks/kazemi_trainer.h on our 100-point scheme) fits
 // the landmarks inside the face box. Optional Ceres refinement:
 // landmarks/shape_refiner.h.
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "landmarks/pixel_source.h"
 #include "render/image.h"
 
 namespace ae {
@@ -24,7 +25,9 @@ struct FaceBox {
 
 struct FaceFinderOptions {
   std::string cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
-  int downscale = 8;  // the cascade runs on a (W/downscale x H/downscale) box-filtered copy
+  // The cascade runs on a (W/downscale x H/downscale) image of one 4x4 block
+  // per cell (landmarks/cv_image.h CoarseGray8): 8 or 16.
+  int downscale = 8;
   double scale_factor = 1.15;  // cascade pyramid step
   int min_neighbors = 3;
   // Face box side as a fraction of the image height: faces outside this range
@@ -49,6 +52,7 @@ class FaceFinder {
   // The largest face (ties: the topmost, then leftmost), in full-image pixels;
   // false when none is found.
   bool Find(const Image& image, FaceBox* box);
+  bool Find(PixelSource& source, FaceBox* box);
 
  private:
   struct Impl;
@@ -108,6 +112,9 @@ class LandmarkDetector {
   // image pixels (render/image.h coordinates). Returns false, leaving `xy`
   // untouched, when no face is found. `box` (optional) receives the face box.
   bool Detect(const Image& image, float* xy, FaceBox* box = nullptr);
+  // The same, reading only the pixels it states to `source` (bit-identical
+  // to Detect on the full image whose pixels the source gives).
+  bool Detect(PixelSource& source, float* xy, FaceBox* box = nullptr);
 
   int points() const;
   // "haar+kazemi", "haar+kazemi+parts" with part models, then "+cnn" with

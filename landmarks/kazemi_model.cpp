@@ -124,9 +124,10 @@ KazemiModel::~KazemiModel() = default;
 
 int KazemiModel::points() const { return impl_->points; }
 
-void KazemiModel::Fit(const Image& image, const FaceBox& crop, const FaceBox& box,
+void KazemiModel::Fit(PixelSource& source, const FaceBox& crop, const FaceBox& box,
                       float* xy) const {
   const Impl& m = *impl_;
+  const Image& image = source.image();
   const Srgb8Encoder& enc = Srgb8Encoder::Get();
   // convertToActual(face) of the box in crop coordinates.
   const float bx = static_cast<float>(box.x - crop.x), by = static_cast<float>(box.y - crop.y);
@@ -138,10 +139,15 @@ void KazemiModel::Fit(const Image& image, const FaceBox& crop, const FaceBox& bo
   const double* w = warp.ptr<double>();
   std::vector<cv::Point2f> shape = m.mean;
   std::vector<int> intensity(m.pixels);
+  std::vector<long> offset(m.pixels);  // pixel index of sample j, or -1 (outside the crop)
+  std::vector<PixelRect> rects;
+  rects.reserve(m.pixels);
   const int n_per_tree = m.nodes;
   for (int c = 0; c < m.cascades; ++c) {
     const cv::Mat t = cv::estimateAffinePartial2D(m.mean, shape);
     const double* a = t.empty() ? nullptr : t.ptr<double>();
+    // The cascade's sample positions first, so the source gets them in one
+    // request; then their intensities.
     for (int j = 0; j < m.pixels; ++j) {
       const int k = m.nearest[c][j];
       cv::Point2f p = m.pixel_coords[c][j] - m.mean[k];
@@ -153,12 +159,20 @@ void KazemiModel::Fit(const Image& image, const FaceBox& crop, const FaceBox& bo
       p = p + shape[k];
       const float x = static_cast<float>(w[0] * p.x + w[1] * p.y + w[2]);
       const float y = static_cast<float>(w[3] * p.x + w[4] * p.y + w[5]);
-      int v = 0;
       if (x > 0 && x < crop.width && y > 0 && y < crop.height) {
-        const float* rgb =
-            &image.rgb[(static_cast<size_t>(crop.y + static_cast<int>(y)) * image.width + crop.x +
-                        static_cast<int>(x)) *
-                       3];
+        const int ix = crop.x + static_cast<int>(x), iy = crop.y + static_cast<int>(y);
+        offset[j] = static_cast<long>(iy) * image.width + ix;
+        rects.push_back({ix, iy, ix + 1, iy + 1});
+      } else {
+        offset[j] = -1;
+      }
+    }
+    source.Need(rects.data(), rects.size());
+    rects.clear();
+    for (int j = 0; j < m.pixels; ++j) {
+      int v = 0;
+      if (offset[j] >= 0) {
+        const float* rgb = &image.rgb[static_cast<size_t>(offset[j]) * 3];
         v = (enc(rgb[2]) + enc(rgb[1]) + enc(rgb[0])) / 3;
       }
       intensity[j] = v;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "landmarks/detector.h"
+#include "landmarks/pixel_source.h"
 #include "render/image.h"
 
 namespace ae {
@@ -27,7 +28,8 @@ class KazemiModel {
   // Fits the model in `box` as FacemarkKazemi::fit does on the image crop
   // `crop` (x, y, width, height; pixels outside it read as 0) and writes
   // points() (x, y) pairs in full-image pixels to `xy`.
-  void Fit(const Image& image, const FaceBox& crop, const FaceBox& box, float* xy) const;
+  // Every pixel it reads is first requested from `source`.
+  void Fit(PixelSource& source, const FaceBox& crop, const FaceBox& box, float* xy) const;
 
  private:
   struct Impl;

@@ -11,6 +11,8 @@ add_library(ae_pipeline
   train_landmarks_job.cpp
   bench_landmarks_job.cpp
   score_job.cpp
+  score_session.cpp
+  on_demand_pixels.cpp
   table_job.cpp
   merge_job.cpp
   compare_job.cpp

@@ -72,7 +72,22 @@ bool FrameLandmarker::Run(const Avatar& avatar, const Frame& frame, const Render
     ProjectOracle(avatar, frame, renderer, xy, vis);
     return true;
   }
-  if (!detector_->Detect(image, xy)) {
+  FullImageSource source(image);
+  return Detect(source, points, xy, vis);
+}
+
+bool FrameLandmarker::RunOnDemand(const Avatar& avatar, const Frame& frame, OnDemandPixels& pixels,
+                                  int points, float* xy, uint8_t* vis) {
+  pixels.Begin(frame);
+  if (!detector_) {
+    ProjectOracle(avatar, frame, pixels.renderer(), xy, vis);
+    return true;
+  }
+  return Detect(pixels, points, xy, vis);
+}
+
+bool FrameLandmarker::Detect(PixelSource& source, int points, float* xy, uint8_t* vis) {
+  if (!detector_->Detect(source, xy)) {
     std::fill_n(xy, 2 * points, std::numeric_limits<float>::quiet_NaN());
     std::fill_n(vis, points, 0);
     return false;

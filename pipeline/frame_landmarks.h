@@ -13,6 +13,7 @@
 #include "landmarks/scheme.h"
 #include "landmarks/shape_model.h"
 #include "metrics/frame_record.h"
+#include "pipeline/on_demand_pixels.h"
 #include "render/image.h"
 #include "render/renderer.h"
 
@@ -66,8 +67,15 @@ class FrameLandmarker {
   // when the image detector found no face (then NaN points, visibility 0).
   bool Run(const Avatar& avatar, const Frame& frame, const Renderer& renderer, const Image& image,
            int points, float* xy, uint8_t* vis);
+  // The same for the scoring path: binds `frame` to `pixels` (BVH refit, no
+  // tracing) and lets the detector trace only the blocks it reads.
+  // Bit-identical to Render + Run (tests/pipeline/on_demand_test.cpp).
+  bool RunOnDemand(const Avatar& avatar, const Frame& frame, OnDemandPixels& pixels, int points,
+                   float* xy, uint8_t* vis);
 
  private:
+  bool Detect(PixelSource& source, int points, float* xy, uint8_t* vis);
+
   const LandmarkMethod& method_;
   std::unique_ptr<LandmarkDetector> detector_;
 };

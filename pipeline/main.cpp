@@ -361,6 +361,9 @@ int main(int argc, char** argv) {
   score_cmd->add_flag("--refine", score_refine,
                       "Ceres shape-model refinement after the image detector");
   score_cmd->add_flag("--no-refine", score_no_refine, "No Ceres refinement (the default)");
+  score_cmd->add_flag("--full-frames", score.full_frames,
+                      "Render whole frames before the image detector runs (default: trace "
+                      "only the pixels it reads; same landmarks, bit for bit)");
   score_cmd
       ->add_option("--closure-threshold", score.closure_threshold_px,
                    "Lip closure: every inner-lip pair within this many px")

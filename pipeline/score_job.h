@@ -49,6 +49,10 @@ struct ScoreJobOptions {
   std::string detector = "image";  // "image" (OpenCV on the renders) or "oracle"
   std::string landmark_model;      // empty = DefaultLandmarkModelPath()
   bool refine = false;             // Ceres shape refinement (image detector)
+  // --full-frames: render every pixel of a frame before the image detector
+  // runs, instead of tracing only the blocks it reads. Same landmarks, bit
+  // for bit (the reference the on-demand path is tested against); slower.
+  bool full_frames = false;
   RefineOptions refine_options;
 
   std::string model_name;   // label of the model; empty = the prediction file's stem
@@ -78,6 +82,9 @@ struct ScoreTimings {
   double render_ms = 0;   // BVH refit + trace/shade (prediction; GT when not cached)
   double detect_ms = 0;   // landmark detection/projection (+ refinement)
   double metrics_ms = 0;  // per-frame records
+  // Image detector: the share of the frame's pixels traced (1 with
+  // full_frames; 0 for the oracle), over every landmarked frame.
+  double traced_fraction = 0;
 };
 
 struct ScoreJobResult {

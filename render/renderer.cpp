@@ -525,6 +525,10 @@ AE_KERNEL_INLINE void StreamCopy(void* dst, const void* src, size_t bytes) {
 constexpr int kLaneX[kLanes] = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
 constexpr int kLaneY[kLanes] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
 
+// kStream: the tile's rows go to the image with non-temporal stores (whole
+// frames); else with plain copies (single blocks on demand, where partial
+// write-combining lines would stall).
+template <bool kStream>
 AE_KERNEL_INLINE void RenderTileBody(const ShadeContext& ctx, int x_begin, int y_begin, int x_end,
                                      int y_end) {
   RTCIntersectContext ictx;
@@ -644,32 +648,61 @@ AE_KERNEL_INLINE void RenderTileBody(const ShadeContext& ctx, int x_begin, int y
   }
   // Stream the tile's rows (only the pixels inside the image) to the image.
   const int n = x_end - x_begin;
+  auto copy = [](void* dst, const void* src, size_t bytes) {
+    if (kStream)
+      StreamCopy(dst, src, bytes);
+    else
+      std::memcpy(dst, src, bytes);
+  };
   for (int y = y_begin; y < y_end; ++y) {
     const int t = (y - y_begin) * kTile;
     const size_t p = static_cast<size_t>(y) * ctx.width + x_begin;
-    StreamCopy(ctx.rgb + 3 * p, t_rgb + 3 * t, 3 * n * sizeof(float));
+    copy(ctx.rgb + 3 * p, t_rgb + 3 * t, 3 * n * sizeof(float));
     if (!ctx.aovs) continue;
-    StreamCopy(ctx.depth + p, t_depth + t, n * sizeof(float));
-    StreamCopy(ctx.normal + 3 * p, t_normal + 3 * t, 3 * n * sizeof(float));
-    StreamCopy(ctx.object_id + p, t_object + t, n * sizeof(uint32_t));
-    StreamCopy(ctx.prim_id + p, t_prim + t, n * sizeof(uint32_t));
-    StreamCopy(ctx.barycentric + 2 * p, t_bary + 2 * t, 2 * n * sizeof(float));
+    copy(ctx.depth + p, t_depth + t, n * sizeof(float));
+    copy(ctx.normal + 3 * p, t_normal + 3 * t, 3 * n * sizeof(float));
+    copy(ctx.object_id + p, t_object + t, n * sizeof(uint32_t));
+    copy(ctx.prim_id + p, t_prim + t, n * sizeof(uint32_t));
+    copy(ctx.barycentric + 2 * p, t_bary + 2 * t, 2 * n * sizeof(float));
   }
-  _mm_sfence();  // non-temporal stores are visible before the task completes
+  if (kStream) _mm_sfence();  // non-temporal stores are visible before the task completes
+}
+
+// The listed 4x4 blocks (index by * blocks_x + bx, checked by the caller).
+AE_KERNEL_INLINE void RenderBlocksBody(const ShadeContext& ctx, const uint32_t* blocks,
+                                       size_t count, int blocks_x) {
+  for (size_t i = 0; i < count; ++i) {
+    const int x = static_cast<int>(blocks[i] % static_cast<uint32_t>(blocks_x)) * kBlock;
+    const int y = static_cast<int>(blocks[i] / static_cast<uint32_t>(blocks_x)) * kBlock;
+    RenderTileBody<false>(ctx, x, y, std::min(x + kBlock, ctx.width),
+                          std::min(y + kBlock, ctx.height));
+  }
 }
 
 using TileKernel = void (*)(const ShadeContext&, int, int, int, int);
+using BlocksKernel = void (*)(const ShadeContext&, const uint32_t*, size_t, int);
 
 __attribute__((target("arch=x86-64-v4"))) void RenderTileV4(const ShadeContext& ctx, int x0, int y0,
                                                             int x1, int y1) {
-  RenderTileBody(ctx, x0, y0, x1, y1);
+  RenderTileBody<true>(ctx, x0, y0, x1, y1);
 }
 __attribute__((target("arch=x86-64-v3"))) void RenderTileV3(const ShadeContext& ctx, int x0, int y0,
                                                             int x1, int y1) {
-  RenderTileBody(ctx, x0, y0, x1, y1);
+  RenderTileBody<true>(ctx, x0, y0, x1, y1);
 }
 void RenderTileBaseline(const ShadeContext& ctx, int x0, int y0, int x1, int y1) {
-  RenderTileBody(ctx, x0, y0, x1, y1);
+  RenderTileBody<true>(ctx, x0, y0, x1, y1);
+}
+__attribute__((target("arch=x86-64-v4"))) void RenderBlocksV4(const ShadeContext& ctx,
+                                                              const uint32_t* b, size_t n, int bx) {
+  RenderBlocksBody(ctx, b, n, bx);
+}
+__attribute__((target("arch=x86-64-v3"))) void RenderBlocksV3(const ShadeContext& ctx,
+                                                              const uint32_t* b, size_t n, int bx) {
+  RenderBlocksBody(ctx, b, n, bx);
+}
+void RenderBlocksBaseline(const ShadeContext& ctx, const uint32_t* b, size_t n, int bx) {
+  RenderBlocksBody(ctx, b, n, bx);
 }
 
 TileKernel KernelFor(RenderKernel k) {
@@ -684,6 +717,20 @@ TileKernel KernelFor(RenderKernel k) {
       break;
   }
   return KernelFor(BestRenderKernel());
+}
+
+BlocksKernel BlocksKernelFor(RenderKernel k) {
+  switch (k) {
+    case RenderKernel::kX86_64_V4:
+      return RenderBlocksV4;
+    case RenderKernel::kX86_64_V3:
+      return RenderBlocksV3;
+    case RenderKernel::kBaseline:
+      return RenderBlocksBaseline;
+    case RenderKernel::kAuto:
+      break;
+  }
+  return BlocksKernelFor(BestRenderKernel());
 }
 
 bool Finite(float v) { return std::isfinite(v); }
@@ -844,6 +891,10 @@ struct Renderer::Impl {
   int aov_sample = 0;
   float shadow_epsilon = 1e-4f;
   RenderTimings timings;
+  // The frame and image the tile kernel writes (Render, BeginBlocks).
+  void Bind(const Frame& frame, Image* image);
+  ShadeContext ctx{};
+  bool bound = false;  // ctx is valid for RenderBlocks
 };
 
 Renderer::Renderer(const Avatar& avatar, const RenderOptions& options) {
@@ -1014,6 +1065,7 @@ void Renderer::Update(const Frame& frame) {
     throw InputError("frame: normals.size() = " + std::to_string(frame.normals.size()) +
                      ": != avatar vertex count " + std::to_string(nv));
 
+  im.bound = false;
   const auto t0 = std::chrono::steady_clock::now();
   std::memcpy(im.vertices.data(), frame.positions.data(), nv * sizeof(glm::vec3));
   rtcUpdateGeometryBuffer(im.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
@@ -1024,16 +1076,13 @@ void Renderer::Update(const Frame& frame) {
   im.timings.trace_shade_ms = 0;
 }
 
-void Renderer::Render(const Frame& frame, Image* image) {
-  Impl& im = *impl_;
-  const Avatar& avatar = im.avatar;
-  Update(frame);
-
-  auto t0 = std::chrono::steady_clock::now();
-  for (size_t k = 0; k < im.materials.size(); ++k) {
-    TextureView& view = im.frame_textures[k];
+// Binds `frame`'s textures and normals and `image` (sized, AOVs per the
+// options) into im.ctx for the tile kernel.
+void Renderer::Impl::Bind(const Frame& frame, Image* image) {
+  for (size_t k = 0; k < materials.size(); ++k) {
+    TextureView& view = frame_textures[k];
     view = TextureView();
-    const int ti = im.material_textures[k];
+    const int ti = material_textures[k];
     if (ti < 0) continue;
     const Texture& t = FrameTexture(avatar, frame, ti);
     if (!TextureOk(t))
@@ -1046,7 +1095,7 @@ void Renderer::Render(const Frame& frame, Image* image) {
     view.channels = t.channels;
   }
 
-  const RenderOptions& o = im.options;
+  const RenderOptions& o = options;
   const size_t np = static_cast<size_t>(o.width) * o.height;
   image->width = o.width;
   image->height = o.height;
@@ -1065,37 +1114,47 @@ void Renderer::Render(const Frame& frame, Image* image) {
     image->barycentric.clear();
   }
 
-  ShadeContext ctx;
-  ctx.scene = im.scene;
-  ctx.camera = &im.camera;
-  ctx.indices = avatar.indices.data();
-  ctx.tri_uv = im.tri_uv.data();
-  ctx.triangle_count = static_cast<int32_t>(im.tri_material.size());
-  ctx.tri_material = im.tri_material.data();
-  ctx.tri_object = im.tri_object.data();
-  ctx.materials = im.materials.data();
-  ctx.textures = im.frame_textures.data();
-  ctx.lights = im.lights.data();
-  ctx.light_count = static_cast<int>(im.lights.size());
-  ctx.normals = frame.normals.data();
-  ctx.pattern = im.pattern.data();
-  ctx.spp = o.spp;
-  ctx.aov_sample = im.aov_sample;
-  ctx.ambient = o.ambient;
-  ctx.specular = o.specular;
-  for (int c = 0; c < 3; ++c) ctx.background[c] = o.background[c];
-  ctx.shadow_epsilon = im.shadow_epsilon;
-  ctx.shadows = o.shadows && !im.lights.empty();
-  ctx.aovs = o.aovs;
-  ctx.width = o.width;
-  ctx.height = o.height;
-  ctx.rgb = image->rgb.data();
-  ctx.depth = image->depth.data();
-  ctx.normal = image->normal.data();
-  ctx.object_id = image->object_id.data();
-  ctx.prim_id = image->prim_id.data();
-  ctx.barycentric = image->barycentric.data();
+  ShadeContext& c = ctx;
+  c = ShadeContext();
+  c.scene = scene;
+  c.camera = &camera;
+  c.indices = avatar.indices.data();
+  c.tri_uv = tri_uv.data();
+  c.triangle_count = static_cast<int32_t>(tri_material.size());
+  c.tri_material = tri_material.data();
+  c.tri_object = tri_object.data();
+  c.materials = materials.data();
+  c.textures = frame_textures.data();
+  c.lights = lights.data();
+  c.light_count = static_cast<int>(lights.size());
+  c.normals = frame.normals.data();
+  c.pattern = pattern.data();
+  c.spp = o.spp;
+  c.aov_sample = aov_sample;
+  c.ambient = o.ambient;
+  c.specular = o.specular;
+  for (int k = 0; k < 3; ++k) c.background[k] = o.background[k];
+  c.shadow_epsilon = shadow_epsilon;
+  c.shadows = o.shadows && !lights.empty();
+  c.aovs = o.aovs;
+  c.width = o.width;
+  c.height = o.height;
+  c.rgb = image->rgb.data();
+  c.depth = image->depth.data();
+  c.normal = image->normal.data();
+  c.object_id = image->object_id.data();
+  c.prim_id = image->prim_id.data();
+  c.barycentric = image->barycentric.data();
+  bound = true;
+}
 
+void Renderer::Render(const Frame& frame, Image* image) {
+  Impl& im = *impl_;
+  Update(frame);
+  auto t0 = std::chrono::steady_clock::now();
+  im.Bind(frame, image);
+  const ShadeContext& ctx = im.ctx;
+  const RenderOptions& o = im.options;
   const int tiles_x = (o.width + kTile - 1) / kTile;
   const int tiles_y = (o.height + kTile - 1) / kTile;
   const TileKernel kernel = KernelFor(o.kernel);
@@ -1110,7 +1169,34 @@ void Renderer::Render(const Frame& frame, Image* image) {
         },
         tbb::simple_partitioner());
   });
+  im.bound = false;
   im.timings.trace_shade_ms = MsSince(t0);
+}
+
+int Renderer::BlocksX() const { return (impl_->options.width + kBlock - 1) / kBlock; }
+int Renderer::BlocksY() const { return (impl_->options.height + kBlock - 1) / kBlock; }
+
+void Renderer::BeginBlocks(const Frame& frame, Image* image) {
+  Impl& im = *impl_;
+  Update(frame);
+  const auto t0 = std::chrono::steady_clock::now();
+  im.Bind(frame, image);
+  im.timings.trace_shade_ms = MsSince(t0);
+}
+
+void Renderer::RenderBlocks(const uint32_t* blocks, size_t count) {
+  Impl& im = *impl_;
+  if (!im.bound) throw InternalError("Renderer::RenderBlocks without BeginBlocks");
+  const auto t0 = std::chrono::steady_clock::now();
+  const RenderOptions& o = im.options;
+  const int bx_count = BlocksX();
+  const uint32_t total = static_cast<uint32_t>(bx_count) * static_cast<uint32_t>(BlocksY());
+  for (size_t i = 0; i < count; ++i)
+    if (blocks[i] >= total)
+      throw InternalError("Renderer::RenderBlocks: block " + std::to_string(blocks[i]) +
+                          " outside the image's " + std::to_string(total));
+  BlocksKernelFor(o.kernel)(im.ctx, blocks, count, bx_count);
+  im.timings.trace_shade_ms += MsSince(t0);
 }
 
 const RenderTimings& Renderer::last_timings() const { return impl_->timings; }

@@ -114,6 +114,22 @@ class Renderer {
   // the avatar's vertex count.
   void Render(const Frame& frame, Image* image);
 
+  // On-demand rendering (the scoring path traces only the pixels its
+  // detector reads). BeginBlocks refits the BVH to `frame` and binds it and
+  // `image` (sized to the render size; its pixels are left as they are)
+  // without tracing; RenderBlocks then traces the listed 4x4 pixel blocks
+  // (index by * BlocksX() + bx, for pixels [4 bx, 4 bx + 4) x [4 by, 4 by + 4)
+  // clipped to the image) into it. A block's pixels are bit-identical to the
+  // same pixels of Render(frame): the same packet kernel traces the same
+  // 16-ray packet. `frame` and `image` must outlive the RenderBlocks calls,
+  // until the next BeginBlocks, Render or Update. last_timings() sums the
+  // RenderBlocks calls since BeginBlocks.
+  static constexpr int kBlockSize = 4;
+  int BlocksX() const;
+  int BlocksY() const;
+  void BeginBlocks(const Frame& frame, Image* image);
+  void RenderBlocks(const uint32_t* blocks, size_t count);
+
   // The geometry half of Render: refits the BVH to the frame's positions
   // without tracing, so Visible() tests this frame (the landmark oracle needs
   // no pixels). Same errors as Render.

@@ -22,11 +22,19 @@ ae_add_test(NAME score_test SOURCES score_test.cpp LIBS ae_pipeline ae_metrics
   SLOW_CASES "ScoreJob.ResultsDoNotDependOnTheThreadCount")
 add_dependencies(score_test avatars demo_sequences landmark_model)
 
+# ScoreSession: many items in one process, byte-identical to fresh jobs.
+ae_add_test(NAME score_session_test SOURCES score_session_test.cpp LIBS ae_pipeline)
+add_dependencies(score_session_test avatars demo_sequences landmark_model)
+
+# On-demand pixels: the detector's landmarks equal the full render's, bit for bit.
+ae_add_test(NAME on_demand_test SOURCES on_demand_test.cpp LIBS ae_pipeline)
+add_dependencies(on_demand_test avatars demo_sequences landmark_model)
+
 # `landmark-crops`: the CNN stages' training patches on a few renders.
 ae_add_test(NAME landmark_crops_test SOURCES landmark_crops_test.cpp LIBS ae_pipeline)
 add_dependencies(landmark_crops_test avatars landmark_model)
 
-# The issue-5 bar on the demo test set (both detectors, ~25k frames): slow.
+# The issue-5 bar on the demo test set (both detectors, ~8k renders): slow.
 ae_add_test(NAME score_bar_test SOURCES score_bar_test.cpp LIBS ae_pipeline ae_metrics LABEL slow)
 add_dependencies(score_bar_test avatars demo_sequences landmark_model)
 

@@ -1,18 +1,21 @@
 // The scoring bar on the demo test set (every demo sequence, a 1 s window
 // with speech): GT against itself is exact with both detectors, each
 // degradation family is monotone, and the image detector ranks the degraded
-// predictions like the oracle (Spearman >= 0.9). Slow: ~25k frames rendered.
+// predictions like the oracle (Spearman >= 0.9). Slow: ~8k frames rendered.
+// One ScoreSession per (avatar, detector) scores all of its items.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "metrics/summary.h"
 #include "pipeline/score_job.h"
+#include "pipeline/score_session.h"
 #include "tests/test_dirs.h"
 
 namespace ae {
@@ -39,9 +42,12 @@ double Value(const std::vector<MetricValue>& ms, const std::string& name) {
   return NAN;
 }
 
+// One scoring session per (avatar, detector), as a batch run keeps them.
+using Sessions = std::map<std::string, std::unique_ptr<ScoreSession>>;
+
 // Pooled metrics of `model` over the test set with `detector`.
 std::vector<MetricValue> ScoreModel(const std::string& model, const std::string& detector,
-                                    const std::string& cache) {
+                                    const std::string& cache, Sessions* sessions) {
   std::vector<SequenceScore> seqs;
   SummaryOptions summary;
   summary.bootstrap.resamples = 0;
@@ -54,7 +60,9 @@ std::vector<MetricValue> ScoreModel(const std::string& model, const std::string&
     o.detector = detector;
     o.cache_dir = cache;
     o.summary = summary;
-    ScoreJobResult r = RunScoreJob(o);
+    std::unique_ptr<ScoreSession>& session = (*sessions)[o.avatar + " " + detector];
+    if (!session) session = std::make_unique<ScoreSession>(o);
+    ScoreJobResult r = session->Score(o);
     seqs.push_back(std::move(r.results.sequences[0]));
   }
   std::vector<const SequenceScore*> ptrs;
@@ -96,8 +104,10 @@ TEST(ScoreBar, DemoTestSet) {
   const std::string cache = test::FreshTmpDir("bar") + "/cache";
   std::map<std::string, std::map<std::string, std::vector<MetricValue>>> scores;
   for (const char* detector : {"oracle", "image"}) {
-    scores[detector]["copy"] = ScoreModel("copy", detector, cache);
-    for (const std::string& m : kDegraded) scores[detector][m] = ScoreModel(m, detector, cache);
+    Sessions sessions;
+    scores[detector]["copy"] = ScoreModel("copy", detector, cache, &sessions);
+    for (const std::string& m : kDegraded)
+      scores[detector][m] = ScoreModel(m, detector, cache, &sessions);
   }
 
   std::printf("\nDemo test set (%zu sequences, frames %s each), pooled:\n", kSequences.size(),

@@ -1,8 +1,8 @@
 // Throughput of `score` with the GT landmarks cached (the batch case: many
 // models against one GT), 960x640, 2 frame workers, at 1 and 4 spp, for the
-// image detector and the oracle. Prints one row per configuration with
-// frames/s and the share of worker time per stage; compare rows between
-// commits on a quiet machine.
+// image detector (pixels traced on demand, and full frames for reference)
+// and the oracle. Prints one row per configuration with frames/s and ms per
+// stage; compare rows between commits on a quiet machine.
 //
 //   <build>/tests/pipeline/score_benchmark [frames (default 400)] [workers (default 2)]
 #include <chrono>
@@ -23,35 +23,43 @@ int main(int argc, char** argv) {
       "960x640, %d workers\n\n",
       1000 + frames, workers);
   std::printf(
-      "| detector | spp | frames | seconds | frames/s | decode | render | landmarks | "
-      "metrics |\n|---|---|---|---|---|---|---|---|---|\n");
+      "| detector | pixels | spp | frames | seconds | frames/s | traced | decode ms | render ms | "
+      "landmarks ms | metrics ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   try {
-    for (const char* detector : {"image", "oracle"}) {
-      for (int spp : {1, 4}) {
-        if (std::string(detector) == "oracle" && spp == 4) continue;  // no pixels are traced
-        ae::ScoreJobOptions o;
-        o.avatar = "amara";
-        o.gt = demo + "gt/amara_descriptive.npy";
-        o.pred = demo + "predictions/delay_80ms/amara_descriptive.npy";
-        o.frames = "1000:" + std::to_string(1000 + frames);
-        o.detector = detector;
-        o.render.spp = spp;
-        o.render.threads = workers;
-        o.cache_dir = cache;
-        o.summary.bootstrap.resamples = 0;
-        bool cached = false;
-        ae::PrepareGtCache(o, &cached);
-        const auto t0 = std::chrono::steady_clock::now();
-        const ae::ScoreJobResult r = ae::RunScoreJob(o);
-        const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const ae::ScoreTimings& t = r.timings;
-        const double sum = t.decode_ms + t.render_ms + t.detect_ms + t.metrics_ms;
-        std::printf("| %s | %d | %ld | %.2f | %.1f | %.0f%% | %.0f%% | %.0f%% | %.0f%% |\n",
-                    detector, spp, r.frames, wall, r.frames / r.seconds, 100 * t.decode_ms / sum,
-                    100 * t.render_ms / sum, 100 * t.detect_ms / sum, 100 * t.metrics_ms / sum);
-        std::fflush(stdout);
-      }
+    struct Row {
+      const char* detector;
+      bool full;
+      int spp;
+    };
+    for (const Row& row : {Row{"image", false, 1}, Row{"image", true, 1}, Row{"image", false, 4},
+                           Row{"image", true, 4}, Row{"oracle", false, 1}}) {
+      ae::ScoreJobOptions o;
+      o.avatar = "amara";
+      o.gt = demo + "gt/amara_descriptive.npy";
+      o.pred = demo + "predictions/delay_80ms/amara_descriptive.npy";
+      o.frames = "1000:" + std::to_string(1000 + frames);
+      o.detector = row.detector;
+      o.full_frames = row.full;
+      o.render.spp = row.spp;
+      o.render.threads = workers;
+      o.cache_dir = cache;
+      o.summary.bootstrap.resamples = 0;
+      bool cached = false;
+      ae::PrepareGtCache(o, &cached);
+      const auto t0 = std::chrono::steady_clock::now();
+      const ae::ScoreJobResult r = ae::RunScoreJob(o);
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const ae::ScoreTimings& t = r.timings;
+      const bool image = std::string(row.detector) == "image";
+      std::printf("| %s | %s | %d | %ld | %.2f | %.1f | %.1f%% | %.2f | %.2f | %.2f | %.2f |\n",
+                  row.detector,
+                  !image     ? "-"
+                  : row.full ? "full frames"
+                             : "on demand",
+                  row.spp, r.frames, wall, r.frames / r.seconds, 100 * t.traced_fraction,
+                  t.decode_ms, t.render_ms, t.detect_ms, t.metrics_ms);
+      std::fflush(stdout);
     }
   } catch (const ae::Error& e) {
     std::fprintf(stderr, "score_benchmark: %s\n", e.what());
@@ -59,6 +67,8 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "\nframes/s = frames / frame-loop wall time (setup and loading excluded; the "
-      "seconds column includes them). Stage shares are of summed worker time.\n");
+      "seconds column includes them). Stage times are ms per frame and worker; render = BVH "
+      "refit + tracing (on demand: of the blocks the detector read; traced = their share of the "
+      "frame's pixels), landmarks = the detector without the tracing.\n");
   return 0;
 }

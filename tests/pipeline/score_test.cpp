@@ -17,6 +17,7 @@
 #include "pipeline/merge_job.h"
 #include "pipeline/table_job.h"
 #include "tests/test_dirs.h"
+#include "tests/test_folders.h"
 
 namespace ae {
 namespace {
@@ -24,25 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Sweep() { return std::string(AE_ASSET_DIR) + "/demo/expression_sweep.npy"; }
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-// Every file of folder `a` has the same bytes in folder `b`, and vice versa.
-void ExpectSameFolder(const std::string& a, const std::string& b) {
-  int n = 0;
-  for (const auto& e : fs::directory_iterator(a)) {
-    const std::string name = e.path().filename().string();
-    ASSERT_TRUE(fs::exists(b + "/" + name)) << name;
-    EXPECT_EQ(ReadAll(e.path().string()), ReadAll(b + "/" + name)) << name << " differs";
-    ++n;
-  }
-  for (const auto& e : fs::directory_iterator(b))
-    EXPECT_TRUE(fs::exists(a + "/" + e.path().filename().string())) << e.path();
-  EXPECT_GT(n, 5);
-}
 
 // The sweep delayed by `frames` (first frame repeated): a prediction with
 // non-zero errors.
@@ -145,7 +127,7 @@ TEST(ScoreJob, ShardsMergeToTheWholeBitForBit) {
   m.results = {dir + "/b/results.json", dir + "/a/results.json"};  // any order
   m.out = dir + "/merged";
   RunMergeJob(m);
-  ExpectSameFolder(dir + "/whole", dir + "/merged");
+  test::ExpectSameFolder(dir + "/whole", dir + "/merged");
   // And the values are not trivially zero.
   const Results r = ReadResults(dir + "/merged/results.json");
   ASSERT_EQ(r.sequences.size(), 1u);
@@ -166,7 +148,7 @@ TEST(ScoreJob, ResultsDoNotDependOnTheThreadCount) {
     o.render.threads = 3;
     o.out = dir + "/" + detector + "3";
     RunScoreJob(o);
-    ExpectSameFolder(dir + "/" + detector + "1", dir + "/" + detector + "3");
+    test::ExpectSameFolder(dir + "/" + detector + "1", dir + "/" + detector + "3");
   }
 }
 
@@ -182,7 +164,7 @@ TEST(ScoreJob, GtLandmarksAreCachedAndReusedWithIdenticalResults) {
   const ScoreJobResult second = RunScoreJob(o);
   EXPECT_TRUE(second.gt_from_cache);
   EXPECT_EQ(second.gt_cache_entry, first.gt_cache_entry);
-  ExpectSameFolder(dir + "/first", dir + "/second");
+  test::ExpectSameFolder(dir + "/first", dir + "/second");
   // Another range, detector or render setting is another entry.
   o.frames = "10:41";
   EXPECT_NE(RunScoreJob(o).gt_cache_entry, first.gt_cache_entry);

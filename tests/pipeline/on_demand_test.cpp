@@ -1,0 +1,83 @@
+// The scoring path's on-demand pixels (issue 14): the image detector's
+// landmarks from pixels traced as it reads them are bit-identical to the
+// same detector on the full render, at 1 and 4 spp, on GT frames and on
+// noisy predictions, while far fewer pixels are traced.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "assets/builtin.h"
+#include "decoder/decoder.h"
+#include "decoder/gltf_loader.h"
+#include "decoder/npy.h"
+#include "landmarks/anchors.h"
+#include "pipeline/frame_landmarks.h"
+#include "pipeline/on_demand_pixels.h"
+#include "render/renderer.h"
+
+namespace ae {
+namespace {
+
+std::string Demo(const std::string& rel) { return std::string(AE_ASSET_DIR) + "/demo/" + rel; }
+
+struct Case {
+  const char* avatar;
+  const char* sequence;  // GT or a prediction, under demo/
+  int spp;
+};
+
+class OnDemandTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(OnDemandTest, LandmarksAreBitIdenticalToTheFullRender) {
+  const Case& c = GetParam();
+  const std::string path = ResolveAvatar(c.avatar);
+  Avatar avatar = LoadAvatar(path);
+  const LandmarkScheme scheme = ApplyAvatarLandmarks(path, {}, &avatar).scheme;
+  LandmarkMethod method = MakeLandmarkMethod("image", "", false, scheme, path);
+  RenderOptions ro;
+  ro.spp = c.spp;
+  ro.threads = 1;
+  ro.aovs = false;
+  Renderer full_renderer(avatar, ro), lazy_renderer(avatar, ro);
+  OnDemandPixels pixels(lazy_renderer);
+  FrameLandmarker full(method), lazy(method);
+  const Decoder decoder(avatar);
+  const NpyArray seq = ReadNpy(Demo(c.sequence));
+  const int L = scheme.size();
+  std::vector<float> a(2 * L), b(2 * L);
+  std::vector<uint8_t> va(L), vb(L);
+  Image image;
+  Frame frame;
+  double traced = 0;
+  int frames = 0, found = 0;
+  // Every 15th frame of a 1.5 s window: lips open, closed and in between.
+  for (size_t t = 600; t < 750; t += 15, ++frames) {
+    decoder.Decode(seq.data.data() + t * seq.cols(), seq.cols(), &frame);
+    full_renderer.Render(frame, &image);
+    const bool fa = full.Run(avatar, frame, full_renderer, image, L, a.data(), va.data());
+    const bool fb = lazy.RunOnDemand(avatar, frame, pixels, L, b.data(), vb.data());
+    ASSERT_EQ(fa, fb) << "frame " << t;
+    found += fa;
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << "frame " << t;
+    EXPECT_EQ(va, vb) << "frame " << t;
+    traced += static_cast<double>(pixels.blocks_traced()) / pixels.blocks_total();
+  }
+  EXPECT_EQ(found, frames);
+  // The face pass alone reads a quarter of the blocks; the fits add the face.
+  EXPECT_GT(traced / frames, 0.25);
+  EXPECT_LT(traced / frames, 0.6);
+  std::printf("%s %s %d spp: %d frames, %.1f%% of the blocks traced\n", c.avatar, c.sequence, c.spp,
+              frames, 100 * traced / frames);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Demo, OnDemandTest,
+    ::testing::Values(Case{"kenji", "gt/kenji_conversation.npy", 1},
+                      Case{"amara", "predictions/noise_0.10/amara_descriptive.npy", 1},
+                      Case{"lukas", "gt/lukas_descriptive.npy", 4},
+                      Case{"kenji", "predictions/noise_0.10/kenji_descriptive.npy", 4}));
+
+}  // namespace
+}  // namespace ae
