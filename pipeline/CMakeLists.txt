@@ -12,6 +12,7 @@ add_library(ae_pipeline
   bench_landmarks_job.cpp
   score_job.cpp
   score_session.cpp
+  score_items.cpp
   on_demand_pixels.cpp
   table_job.cpp
   merge_job.cpp

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "decoder/atomic_file.h"
@@ -17,6 +18,7 @@
 #include "decoder/error.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/manifest.h"
+#include "pipeline/score_items.h"
 #include "pipeline/sequence.h"
 
 namespace ae {
@@ -140,6 +142,17 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
 
   std::vector<std::vector<std::string>> model_shards(m.models.size());
   std::string videos_var = "AE_VIDEOS :=";
+  // One items file per avatar (in manifest order), scored by one process.
+  const fs::path eval_dir = fs::path(o.out).parent_path();
+  std::vector<std::string> avatars;
+  std::vector<std::vector<ScoreItem>> avatar_items;
+  std::vector<std::string> avatar_first;  // $(EVAL)/shards/... of each avatar's first item
+  auto items_path = [&](size_t k) {
+    return ((eval_dir.empty() ? fs::path(".") : eval_dir) / "batches" /
+            ("avatar-" + std::to_string(k) + ".items.json"))
+        .lexically_normal()
+        .string();
+  };
   for (const ManifestSequence& s : m.sequences) {
     const std::string gt = MakeSafe(Abs(s.gt), "sequence " + s.id + " gt");
     // The scoring rate is the GT's (score has no --score-fps here): its own,
@@ -160,18 +173,22 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     if (o.timecode_fps > 0)
       std::snprintf(timecode, sizeof(timecode), " --timecode-fps %.17g", o.timecode_fps);
     std::snprintf(fps, sizeof(fps), "%.17g", s.fps);
-    const std::string labels =
-        " --id " + s.id + " --subject " + ShellWord(s.subject, "sequence " + s.id + " subject") +
-        (s.task.empty() ? "" : " --task " + ShellWord(s.task, "sequence " + s.id + " task")) +
-        " --fps " + fps + timecode;
+    // Labels go to the items file as they are, but a table cell cannot hold
+    // a line break.
+    for (const auto& [what, text] :
+         {std::pair<const char*, const std::string&>{"subject", s.subject}, {"task", s.task}})
+      if (text.find_first_of("\r\n") != std::string::npos)
+        throw InputError("sequence " + s.id + " " + what + ": contains a line break");
+    size_t ai = std::find(avatars.begin(), avatars.end(), s.avatar) - avatars.begin();
+    if (ai == avatars.size()) {
+      avatars.push_back(s.avatar);
+      avatar_items.emplace_back();
+    }
+    const std::string items = MakeSafe(Abs(items_path(ai)), "items file");
+    const std::string timecode_flag = timecode;
     for (const auto& [b, e] : shards) {
       const std::string range = std::to_string(b) + ":" + std::to_string(e);
       const std::string tag = s.id + "." + std::to_string(b) + "-" + std::to_string(e);
-      const std::string stamp = "$(EVAL)/gt/" + tag + ".done";
-      mk += stamp + ": " + gt + " $(SETTINGS)\n";
-      mk += "\t$(CLI) score --gt-only " + avatar + " --gt " + gt + " --frames " + range + labels +
-            " $(SCORE_FLAGS)\n";
-      mk += "\t@mkdir -p $(@D) && touch $@\n\n";
       for (size_t k = 0; k < m.models.size(); ++k) {
         const ManifestModel& mm = m.models[k];
         const std::string pred = MakeSafe(Abs(mm.PredictionFor(s)), "model " + mm.name);
@@ -184,14 +201,28 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
                                 ? " at " + FormatNumber(score_fps) + " Hz"
                                 : "") +
                            ", but the GT " + gt + " has " + std::to_string(t));
-        char pred_fps[48] = "";
-        if (mm.fps > 0) std::snprintf(pred_fps, sizeof(pred_fps), " --pred-fps %.17g", mm.fps);
         const std::string dir = "$(EVAL)/shards/" + mm.name + "/" + tag;
-        mk += dir + "/results.json: " + stamp + " " + pred + "\n";
-        mk += "\t$(CLI) score " + avatar + " --gt " + gt + " --pred " + pred + " --frames " +
-              range + " --name " + mm.name + labels + pred_fps + " $(SCORE_FLAGS) --out " + dir +
-              " > /dev/null\n\n";
+        // The first stale shard of an avatar scores all of its stale shards
+        // in one process (score --items); the others then find theirs fresh.
+        mk += dir + "/results.json: " + gt + " " + pred + " $(SETTINGS)\n";
+        mk += "\t$(CLI) score --items " + items + " --skip-fresh --newer-than $(SETTINGS)" +
+              timecode_flag + " $(SCORE_FLAGS)\n\n";
         model_shards[k].push_back(dir + "/results.json");
+        ScoreItem item;
+        item.avatar = s.avatar;
+        item.gt = gt;
+        item.pred = pred;
+        item.frames = range;
+        item.name = mm.name;
+        item.id = s.id;
+        item.subject = s.subject;
+        item.task = s.task;
+        item.fps = s.fps;
+        item.pred_fps = mm.fps;
+        item.out = Abs(
+            ((eval_dir.empty() ? fs::path(".") : eval_dir) / "shards" / mm.name / tag).string());
+        if (avatar_items[ai].empty()) avatar_first.push_back(dir);
+        avatar_items[ai].push_back(std::move(item));
       }
     }
     // One comparison video per sequence: GT and VIDEO_MODELS side by side.
@@ -215,7 +246,12 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
           (s.audio.empty() ? "" : " --audio " + MakeSafe(Abs(s.audio), "audio")) + " --fps-in " +
           fps + timecode + " $(VIDEO_FLAGS) --out $@\n\n";
   }
-  mk += videos_var + "\n\n";
+  mk += videos_var + "\n";
+  // The first shard of every avatar: Makefile.eval asks for these first, so
+  // with -j the avatars' `score --items` processes start side by side.
+  std::string first_var = "AE_AVATAR_FIRST :=";
+  for (const std::string& first : avatar_first) first_var += " " + first + "/results.json";
+  mk += first_var + "\n\n";
   for (size_t k = 0; k < m.models.size(); ++k) {
     const std::string dir = "$(EVAL)/models/" + m.models[k].name;
     std::string deps;
@@ -226,6 +262,20 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
 
   std::error_code ec;
   if (fs::path(o.out).has_parent_path()) fs::create_directories(fs::path(o.out).parent_path(), ec);
+  // Items files first (rewritten only when they change), then the fragment
+  // that names them.
+  for (size_t k = 0; k < avatar_items.size(); ++k) {
+    const std::string path = items_path(k);
+    const std::string tmp = path + ".new";
+    WriteScoreItems(tmp, avatar_items[k]);
+    std::ifstream a(path, std::ios::binary), b(tmp, std::ios::binary);
+    const std::string old((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+    const std::string now((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+    if (old == now)
+      fs::remove(tmp, ec);
+    else
+      fs::rename(tmp, path);
+  }
   WriteFileAtomic(o.out, mk);
   return result;
 }

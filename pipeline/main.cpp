@@ -24,6 +24,7 @@
 #include "pipeline/landmarks_job.h"
 #include "pipeline/merge_job.h"
 #include "pipeline/render_job.h"
+#include "pipeline/score_items.h"
 #include "pipeline/score_job.h"
 #include "pipeline/sequence.h"
 #include "pipeline/table_job.h"
@@ -314,6 +315,7 @@ int main(int argc, char** argv) {
   ae::ScoreJobOptions score;
   bool score_gt_only = false;
   bool score_refine = false, score_no_refine = false, score_no_cache = false, score_no_ci = false;
+  ae::ScoreItemsOptions score_items;
   CLI::App* score_cmd = app.add_subcommand(
       "score", "Score predicted coefficients against the GT: render, landmarks, metrics");
   AddAvatarOption(score_cmd, &score.avatar, &score.avatar_descriptor);
@@ -321,7 +323,7 @@ int main(int argc, char** argv) {
   score_cmd->add_option("--vertex-sets", score.vertex_sets,
                         "Vertex sets JSON for LVE/MVE/FDD (default: NAME.vertex_sets.json beside "
                         "the glTF, else the lips/skin materials, else derived from the anchors)");
-  score_cmd->add_option("--gt", score.gt, "GT coefficients: .npy, .npz, .csv or .json")->required();
+  score_cmd->add_option("--gt", score.gt, "GT coefficients: .npy, .npz, .csv or .json");
   score_cmd->add_option("--pred", score.pred, "Predicted coefficients: .npy, .npz, .csv or .json")
       ->required();
   score_cmd->add_option("--gt-format", score.gt_format,
@@ -395,6 +397,14 @@ int main(int argc, char** argv) {
                       "Only fill the GT cache entry (no --pred needed): batch runs render "
                       "each GT once");
   score_cmd->add_option("--out", score.out, "Results folder (results.json + per-frame arrays)");
+  score_cmd->add_option("--items", score_items.items,
+                        "Score every item of this file (pipeline/score_items.h) in one process, "
+                        "with the other flags; --gt, --pred, --frames, --out etc. come from it");
+  score_cmd->add_flag("--skip-fresh", score_items.skip_fresh,
+                      "With --items: skip an item whose results.json is newer than its GT, "
+                      "prediction and every --newer-than file (and lock ITEMS.lock)");
+  score_cmd->add_option("--newer-than", score_items.newer_than,
+                        "With --items --skip-fresh: results must also be newer than this file");
   score_cmd->get_option("--pred")->required(false);
 
   // table
@@ -633,7 +643,30 @@ int main(int argc, char** argv) {
       score.refine = score_refine;
       score.use_cache = !score_no_cache;
       if (score_no_ci) score.summary.bootstrap.resamples = 0;
-      if (score_gt_only) {
+      if (score_items.items.empty() && score.gt.empty())
+        throw ae::UsageError("--gt: required (or --items)");
+      if (!score_items.items.empty()) {
+        for (const char* flag : {"--gt", "--pred", "--frames", "--out", "--name", "--id",
+                                 "--subject", "--task", "--gt-only"})
+          if (score_cmd->count(flag) > 0)
+            throw ae::UsageError(std::string("--items: ") + flag +
+                                 " comes from the items file, not the command line");
+        score_items.shared = score;
+        const ae::ScoreItemsResult r = ae::RunScoreItems(
+            score_items, [](int k, int n, const ae::ScoreItem& it, const ae::ScoreJobResult* res) {
+              if (res)
+                std::fprintf(stderr, "[%d/%d] scored %s (%ld frames, %.1f frames/s)\n", k + 1, n,
+                             it.out.c_str(), res->frames,
+                             res->seconds > 0 ? res->frames / res->seconds : 0.0);
+            });
+        for (const std::string& w : r.warnings)
+          std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());
+        // A run that found everything fresh (make's later shards of the
+        // same items file) says nothing.
+        if (r.scored > 0)
+          std::fprintf(stderr, "%s: %d items, %d scored (%ld frames), %d fresh, in %.1f s\n",
+                       score_items.items.c_str(), r.items, r.scored, r.frames, r.fresh, r.seconds);
+      } else if (score_gt_only) {
         bool cached = false;
         const std::string entry = ae::PrepareGtCache(score, &cached);
         std::fprintf(stderr, "GT landmarks %s: %s\n", cached ? "already cached" : "cached",

@@ -26,6 +26,10 @@ add_dependencies(score_test avatars demo_sequences landmark_model)
 ae_add_test(NAME score_session_test SOURCES score_session_test.cpp LIBS ae_pipeline)
 add_dependencies(score_session_test avatars demo_sequences landmark_model)
 
+# `score --items`: one process, many items, each as its own `score` run.
+ae_add_test(NAME score_items_test SOURCES score_items_test.cpp LIBS ae_pipeline)
+add_dependencies(score_items_test avatars demo_sequences landmark_model)
+
 # On-demand pixels: the detector's landmarks equal the full render's, bit for bit.
 ae_add_test(NAME on_demand_test SOURCES on_demand_test.cpp LIBS ae_pipeline)
 add_dependencies(on_demand_test avatars demo_sequences landmark_model)
@@ -46,7 +50,7 @@ target_compile_definitions(video_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>
 add_dependencies(video_test avatar-eval avatars demo_sequences landmark_model)
 
 # Benchmark (not a test): `score` frames/s with the GT cached, per stage.
-add_executable(score_benchmark score_benchmark.cpp)
+add_executable(score_benchmark score_benchmark.cpp bare_kernel.cpp)
 target_link_libraries(score_benchmark PRIVATE ae_pipeline ae_warnings)
 target_compile_definitions(score_benchmark PRIVATE
   AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}" AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")

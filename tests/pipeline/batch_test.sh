@@ -179,13 +179,13 @@ for _ in $(seq 50); do  # the killed scores go too (same process group)
 done
 ps -e -o pgid= | tr -d ' ' | grep -qx "$PGID" && fail "(b) processes of the killed run survived"
 PGID=
-in_flight=$(($(grep -c -- "--out B/shards/" b1.log) - $(grep -c "^wrote B/shards/" b1.log)))
+scored_before=$(grep -c "] scored B/shards/" b1.log)
 [ ! -e B/comparison.md ] || fail "(b) the run finished before it was killed: nothing to test"
 n_done=$(check_results_complete B) || exit 1
 partial=$(find B -name '.partial-*' | wc -l)
 json_check=$([ $have_python = 1 ] && echo "parses as JSON and " || echo "")
 say "(b) killed with $n_done results.json present, each ${json_check}readable by the CLI," \
-  "$in_flight scores in flight; $partial staging folders left behind"
+  "$scored_before shards scored before the kill; $partial staging folders left behind"
 [ $have_python = 1 ] || say "(b) python3 not found: JSON parse check skipped"
 # Shards complete at the kill must not be redone.
 snapshot B/shards > b_killed.txt
@@ -198,7 +198,7 @@ while IFS=' ' read -r path mtime; do
   now=$(find "B/shards/$path" -printf '%T@')
   [ "$now" = "$mtime" ] || fail "(b) B/shards/$path was complete before the kill but was rewritten"
 done < b_killed.txt
-n_redone=$(grep -c -- "--out B/shards/" b2.log)
+n_redone=$(grep -c "] scored B/shards/" b2.log)
 # Same bytes: every results.json, array and table of A's models, shards and
 # comparison, and no file in B that A lacks.
 compared=0

@@ -17,6 +17,7 @@
 #include "decoder/error.h"
 #include "decoder/npy.h"
 #include "pipeline/batch_plan.h"
+#include "pipeline/score_items.h"
 #include "tests/test_dirs.h"
 
 namespace ae {
@@ -314,11 +315,32 @@ int CountLinesStartingWith(const std::string& text, const std::string& prefix,
   return n;
 }
 
-int GtRules(const std::string& mk) {
-  return CountLinesStartingWith(mk, "\t$(CLI) score --gt-only ");
-}
+// Shard rules: each runs its avatar's items file.
 int ScoreRules(const std::string& mk) {
-  return CountLinesStartingWith(mk, "\t$(CLI) score ", "--gt-only");
+  return CountLinesStartingWith(mk, "\t$(CLI) score --items ");
+}
+
+// The items files a plan into `eval_dir` wrote, all items in avatar order.
+std::vector<ScoreItem> PlanItems(const std::string& eval_dir) {
+  std::vector<ScoreItem> all;
+  for (int k = 0; fs::exists(eval_dir + "/batches/avatar-" + std::to_string(k) + ".items.json");
+       ++k) {
+    const std::vector<ScoreItem> items =
+        ReadScoreItems(eval_dir + "/batches/avatar-" + std::to_string(k) + ".items.json");
+    all.insert(all.end(), items.begin(), items.end());
+  }
+  return all;
+}
+
+// The item whose out folder ends in `tail` (e.g. "m1/a.0-25"); fails when
+// there is none.
+ScoreItem ItemFor(const std::vector<ScoreItem>& items, const std::string& tail) {
+  for (const ScoreItem& it : items)
+    if (it.out.size() >= tail.size() &&
+        it.out.compare(it.out.size() - tail.size(), tail.size(), tail) == 0)
+      return it;
+  ADD_FAILURE() << "no item for " << tail;
+  return {};
 }
 int MergeRules(const std::string& mk) { return CountLinesStartingWith(mk, "\t$(CLI) merge "); }
 
@@ -382,7 +404,7 @@ BatchPlanOptions Plan(const std::string& manifest, const std::string& out, long 
   return o;
 }
 
-TEST(BatchPlan, OneRulePerGtPerModelAndShardPerModel) {
+TEST(BatchPlan, OneRulePerModelAndShardAndOneItemsFilePerAvatar) {
   const std::string dir = test::FreshTmpDir("plan_counts");
   const std::string manifest = TwoByTwo(dir);
   const std::string out = dir + "/eval/plan.mk";  // the folder is created
@@ -392,7 +414,6 @@ TEST(BatchPlan, OneRulePerGtPerModelAndShardPerModel) {
   EXPECT_EQ(r.shards, 2);
   const std::string mk = ReadAll(out);
   ASSERT_FALSE(mk.empty());
-  EXPECT_EQ(GtRules(mk), 2) << mk;
   EXPECT_EQ(ScoreRules(mk), 4) << mk;
   EXPECT_EQ(MergeRules(mk), 2) << mk;
 
@@ -402,29 +423,51 @@ TEST(BatchPlan, OneRulePerGtPerModelAndShardPerModel) {
                   "\nAE_MODEL_RESULTS := $(EVAL)/models/m1/results.json "
                   "$(EVAL)/models/m2/results.json\n"))
       << mk;
-  // Inputs by path, whole sequences, the labels of each sequence.
+  // One avatar per sequence here: two items files, each avatar's first shard
+  // asked for first.
+  EXPECT_TRUE(Has(mk,
+                  "\nAE_AVATAR_FIRST := $(EVAL)/shards/m1/a.0-25/results.json "
+                  "$(EVAL)/shards/m1/b.0-12/results.json\n"))
+      << mk;
   const std::string gt_a = Named(dir + "/gt/a.npy"), gt_b = Named(dir + "/gt/b.npy");
-  EXPECT_TRUE(Has(mk, "$(EVAL)/gt/a.0-25.done: " + gt_a + " $(SETTINGS)\n")) << mk;
-  EXPECT_TRUE(Has(mk, "$(EVAL)/gt/b.0-12.done: " + gt_b + " $(SETTINGS)\n")) << mk;
-  EXPECT_TRUE(Has(mk, "$(EVAL)/shards/m2/b.0-12/results.json: $(EVAL)/gt/b.0-12.done " +
-                          Named(dir + "/pred/m2/b.npy") + "\n"))
+  const std::string items_b = Named(dir + "/eval/batches/avatar-1.items.json");
+  EXPECT_TRUE(Has(mk, "$(EVAL)/shards/m2/b.0-12/results.json: " + gt_b + " " +
+                          Named(dir + "/pred/m2/b.npy") + " $(SETTINGS)\n\t$(CLI) score --items " +
+                          items_b + " --skip-fresh --newer-than $(SETTINGS) $(SCORE_FLAGS)\n"))
       << mk;
-  EXPECT_TRUE(Has(mk, "--avatar amara --gt " + gt_a + " --pred " + Named(dir + "/pred/m1/a.npy") +
-                          " --frames 0:25 --name m1 --id a --subject amara "
-                          "--task descriptive --fps 100 $(SCORE_FLAGS) --out "
-                          "$(EVAL)/shards/m1/a.0-25"))
-      << mk;
-  EXPECT_TRUE(Has(mk, "--frames 0:12 --name m1 --id b --subject k --fps 50 $(SCORE_FLAGS)")) << mk;
+  // Inputs by path, whole sequences, the labels of each sequence.
+  const std::vector<ScoreItem> items = PlanItems(dir + "/eval");
+  ASSERT_EQ(items.size(), 4u);
+  const ScoreItem a1 = ItemFor(items, "shards/m1/a.0-25");
+  EXPECT_EQ(a1.avatar, "amara");
+  EXPECT_EQ(a1.gt, gt_a);
+  EXPECT_EQ(a1.pred, Named(dir + "/pred/m1/a.npy"));
+  EXPECT_EQ(a1.frames, "0:25");
+  EXPECT_EQ(a1.name, "m1");
+  EXPECT_EQ(a1.id, "a");
+  EXPECT_EQ(a1.subject, "amara");
+  EXPECT_EQ(a1.task, "descriptive");
+  EXPECT_EQ(a1.fps, 100);
+  EXPECT_EQ(a1.out, Named(dir + "/eval/shards/m1/a.0-25"));
+  const ScoreItem b1 = ItemFor(items, "shards/m1/b.0-12");
+  EXPECT_EQ(b1.avatar, "kenji");
+  EXPECT_EQ(b1.frames, "0:12");
+  EXPECT_EQ(b1.subject, "k");
+  EXPECT_EQ(b1.task, "");
+  EXPECT_EQ(b1.fps, 50);
   EXPECT_TRUE(Has(mk,
                   "$(EVAL)/models/m1/results.json: $(EVAL)/shards/m1/a.0-25/results.json "
                   "$(EVAL)/shards/m1/b.0-12/results.json\n"))
       << mk;
   EXPECT_TRUE(Has(mk, "\t$(CLI) merge --name m1 --out $(EVAL)/models/m1 ")) << mk;
-  EXPECT_EQ(OtherFiles(dir + "/eval", {"plan.mk"}), std::vector<std::string>{});
+  EXPECT_EQ(OtherFiles(dir + "/eval", {"plan.mk", "batches"}), std::vector<std::string>{});
 
-  // The same inputs give the same bytes (Make sees no change).
+  // The same inputs give the same bytes (Make sees no change), and the items
+  // files are not rewritten.
+  const auto items_time = fs::last_write_time(dir + "/eval/batches/avatar-0.items.json");
   RunBatchPlan(Plan(manifest, out));
   EXPECT_EQ(ReadAll(out), mk);
+  EXPECT_EQ(fs::last_write_time(dir + "/eval/batches/avatar-0.items.json"), items_time);
 }
 
 TEST(BatchPlan, ShardsSplitEverySequence) {
@@ -434,21 +477,20 @@ TEST(BatchPlan, ShardsSplitEverySequence) {
   const BatchPlanResult r = RunBatchPlan(Plan(manifest, out, 10));
   EXPECT_EQ(r.shards, 5);  // a: 0-10 10-20 20-25; b: 0-10 10-12
   const std::string mk = ReadAll(out);
-  EXPECT_EQ(GtRules(mk), 5) << mk;
   EXPECT_EQ(ScoreRules(mk), 10) << mk;
   EXPECT_EQ(MergeRules(mk), 2) << mk;
+  const std::vector<ScoreItem> items = PlanItems(dir);
+  EXPECT_EQ(items.size(), 10u);
   for (const char* tag : {"a.0-10", "a.10-20", "a.20-25", "b.0-10", "b.10-12"}) {
     SCOPED_TRACE(tag);
-    EXPECT_TRUE(Has(mk, std::string("$(EVAL)/gt/") + tag + ".done: ")) << mk;
-    for (const char* m : {"m1", "m2"})
-      EXPECT_TRUE(Has(mk, std::string("$(EVAL)/shards/") + m + "/" + tag +
-                              "/results.json: $(EVAL)/gt/" + tag + ".done "))
+    for (const char* m : {"m1", "m2"}) {
+      EXPECT_TRUE(Has(mk, std::string("$(EVAL)/shards/") + m + "/" + tag + "/results.json: "))
           << mk;
+      std::string range = std::string(tag).substr(2);
+      range[range.find('-')] = ':';
+      EXPECT_EQ(ItemFor(items, std::string(m) + "/" + tag).frames, range);
+    }
   }
-  for (const char* range : {"0:10", "10:20", "20:25", "10:12"})
-    EXPECT_TRUE(Has(mk, std::string(" --frames ") + range + " ")) << range;
-  EXPECT_FALSE(Has(mk, " --frames 0:25 ")) << mk;
-  EXPECT_FALSE(Has(mk, " --frames 0:12 ")) << mk;
   // Each merge takes its model's shards in order.
   EXPECT_TRUE(Has(mk,
                   "$(EVAL)/models/m2/results.json: $(EVAL)/shards/m2/a.0-10/results.json "
@@ -458,7 +500,7 @@ TEST(BatchPlan, ShardsSplitEverySequence) {
 
   // A shard at least as long as the sequence is the whole sequence.
   EXPECT_EQ(RunBatchPlan(Plan(manifest, out, 25)).shards, 2);
-  EXPECT_TRUE(Has(ReadAll(out), " --frames 0:25 "));
+  EXPECT_EQ(ItemFor(PlanItems(dir), "m1/a.0-25").frames, "0:25");
   ExpectError([&] { RunBatchPlan(Plan(manifest, out, -1)); }, Error::Kind::kUsage,
               {"--shard-frames", "-1"});
 }
@@ -473,20 +515,19 @@ TEST(BatchPlan, FramesRestrictTheRange) {
 
   EXPECT_EQ(RunBatchPlan(Plan(manifest, out, 0, "5:17")).shards, 1);
   std::string mk = ReadAll(out);
-  EXPECT_TRUE(Has(mk, "$(EVAL)/gt/a.5-17.done: ")) << mk;
   EXPECT_TRUE(Has(mk, "$(EVAL)/shards/copy/a.5-17/results.json: ")) << mk;
-  EXPECT_EQ(GtRules(mk), 1);
+  EXPECT_EQ(ItemFor(PlanItems(dir), "copy/a.5-17").frames, "5:17");
   EXPECT_EQ(ScoreRules(mk), 1);
   EXPECT_EQ(MergeRules(mk), 1);
 
   EXPECT_EQ(RunBatchPlan(Plan(manifest, out, 10, "5:17")).shards, 2);
   mk = ReadAll(out);
-  EXPECT_TRUE(Has(mk, " --frames 5:15 ")) << mk;
-  EXPECT_TRUE(Has(mk, " --frames 15:17 ")) << mk;
+  EXPECT_EQ(ItemFor(PlanItems(dir), "copy/a.5-15").frames, "5:15");
+  EXPECT_EQ(ItemFor(PlanItems(dir), "copy/a.15-17").frames, "15:17");
   EXPECT_EQ(ScoreRules(mk), 2);
 
   EXPECT_EQ(RunBatchPlan(Plan(manifest, out, 0, "20:")).shards, 1);
-  EXPECT_TRUE(Has(ReadAll(out), " --frames 20:25 "));
+  EXPECT_EQ(ItemFor(PlanItems(dir), "copy/a.20-25").frames, "20:25");
 
   // Outside the sequence, or not a range: errors, and the old fragment stays.
   const std::string before = ReadAll(out);
@@ -497,7 +538,8 @@ TEST(BatchPlan, FramesRestrictTheRange) {
   ExpectError([&] { RunBatchPlan(Plan(manifest, out, 0, "7")); }, Error::Kind::kUsage,
               {"--frames", "'7'"});
   EXPECT_EQ(ReadAll(out), before);
-  EXPECT_EQ(OtherFiles(dir, {"plan.mk", "m.json", "gt", "pred"}), std::vector<std::string>{});
+  EXPECT_EQ(OtherFiles(dir, {"plan.mk", "m.json", "gt", "pred", "batches"}),
+            std::vector<std::string>{});
 }
 
 TEST(BatchPlan, MissingPredictionIsAnErrorNamingIt) {
@@ -543,19 +585,27 @@ TEST(BatchPlan, NamesInputsRelativeToTheWorkingFolderWhenUnderIt) {
     RunBatchPlan(Plan("m.json", "eval/plan.mk"));
   }
   std::string mk = ReadAll(dir + "/eval/plan.mk");
-  EXPECT_TRUE(Has(mk, "$(EVAL)/gt/a.0-25.done: gt/a.npy $(SETTINGS)\n")) << mk;
-  EXPECT_TRUE(Has(mk, " --gt gt/b.npy --pred pred/m2/b.npy --frames 0:12 ")) << mk;
+  EXPECT_TRUE(
+      Has(mk, "$(EVAL)/shards/m1/a.0-25/results.json: gt/a.npy pred/m1/a.npy $(SETTINGS)\n"))
+      << mk;
+  EXPECT_TRUE(Has(mk, "\t$(CLI) score --items eval/batches/avatar-0.items.json ")) << mk;
+  ScoreItem it = ItemFor(PlanItems(dir + "/eval"), "m2/b.0-12");
+  EXPECT_EQ(it.gt, "gt/b.npy");
+  EXPECT_EQ(it.pred, "pred/m2/b.npy");
+  EXPECT_EQ(it.out, "eval/shards/m2/b.0-12");
   {
     InFolder in(dir + "/sub");  // the inputs are outside: absolute paths
     RunBatchPlan(Plan("../m.json", "plan.mk"));
   }
   mk = ReadAll(dir + "/sub/plan.mk");
   const std::string abs = fs::absolute(dir).lexically_normal().string();
-  EXPECT_TRUE(Has(mk, "$(EVAL)/gt/a.0-25.done: " + abs + "/gt/a.npy $(SETTINGS)\n")) << mk;
-  EXPECT_TRUE(Has(mk, " --pred " + abs + "/pred/m2/b.npy --frames 0:12 ")) << mk;
+  EXPECT_TRUE(Has(mk, "$(EVAL)/shards/m1/a.0-25/results.json: " + abs + "/gt/a.npy ")) << mk;
+  it = ItemFor(PlanItems(dir + "/sub"), "m2/b.0-12");
+  EXPECT_EQ(it.pred, abs + "/pred/m2/b.npy");
+  EXPECT_EQ(it.out, "shards/m2/b.0-12");
 }
 
-TEST(BatchPlan, QuotesFreeTextLabelsForTheShell) {
+TEST(BatchPlan, FreeTextLabelsReachTheItemsAsTheyAre) {
   const std::string dir = test::FreshTmpDir("plan_quotes");
   WriteSequence(dir + "/gt/a.npy", 5);
   WriteSequence(dir + "/pred/copy/a.npy", 5);
@@ -564,10 +614,11 @@ TEST(BatchPlan, QuotesFreeTextLabelsForTheShell) {
   const std::string out = dir + "/plan.mk";
   RunBatchPlan(Plan(manifest, out));
   const std::string mk = ReadAll(out);
-  // One shell word each after Make's expansion ($$ -> $).
-  EXPECT_TRUE(Has(mk, " --subject 'O'\\''Brien' --task 'picture description ($$5; a&b)' ")) << mk;
+  const ScoreItem it = ItemFor(PlanItems(dir), "copy/a.0-5");
+  EXPECT_EQ(it.subject, "O'Brien");
+  EXPECT_EQ(it.task, "picture description ($5; a&b)");
   EXPECT_EQ(ScoreRules(mk), 1);
-  // A label with a line break cannot be put in a recipe.
+  // A label with a line break cannot be a table cell.
   const std::string bad =
       OneSequence(dir, R"({"id": "a", "avatar": "amara", "gt": "gt/a.npy", "task": "two\nlines"})");
   ExpectError([&] { RunBatchPlan(Plan(bad, out)); }, Error::Kind::kInput, {"task", "line break"});

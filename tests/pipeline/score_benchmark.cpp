@@ -12,6 +12,7 @@
 
 #include "decoder/error.h"
 #include "pipeline/score_job.h"
+#include "tests/pipeline/bare_kernel.h"
 
 int main(int argc, char** argv) {
   const long frames = argc > 1 ? std::atol(argv[1]) : 400;
@@ -22,10 +23,22 @@ int main(int argc, char** argv) {
       "score throughput, GT cached: amara_descriptive frames 1000:%ld vs delay_80ms, "
       "960x640, %d workers\n\n",
       1000 + frames, workers);
-  std::printf(
-      "| detector | pixels | spp | frames | seconds | frames/s | traced | decode ms | render ms | "
-      "landmarks ms | metrics ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   try {
+    // The reference first: a bare full-frame kernel on the same mesh and
+    // frames (tests/pipeline/bare_kernel.h), in this run.
+    const ae::BareKernelResult bare =
+        ae::RunBareKernel("amara", demo + "predictions/delay_80ms/amara_descriptive.npy", 1000,
+                          1000 + frames, workers);
+    const double bare_fps = bare.frames / bare.seconds;
+    std::printf(
+        "| detector | pixels | spp | frames | seconds | frames/s | x bare kernel | traced | "
+        "decode ms | render ms | landmarks ms | metrics ms |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| bare kernel | every pixel, shading \\|N.D\\| | 1 | %ld | %.2f | %.1f | 1.00 | "
+        "100.0%% | - | %.2f (refit %.2f) | - | - |\n",
+        bare.frames, bare.seconds, bare_fps, bare.refit_ms + bare.trace_ms, bare.refit_ms);
+    std::fflush(stdout);
     struct Row {
       const char* detector;
       bool full;
@@ -52,13 +65,15 @@ int main(int argc, char** argv) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const ae::ScoreTimings& t = r.timings;
       const bool image = std::string(row.detector) == "image";
-      std::printf("| %s | %s | %d | %ld | %.2f | %.1f | %.1f%% | %.2f | %.2f | %.2f | %.2f |\n",
-                  row.detector,
-                  !image     ? "-"
-                  : row.full ? "full frames"
-                             : "on demand",
-                  row.spp, r.frames, wall, r.frames / r.seconds, 100 * t.traced_fraction,
-                  t.decode_ms, t.render_ms, t.detect_ms, t.metrics_ms);
+      const double fps = r.frames / r.seconds;
+      std::printf(
+          "| %s | %s | %d | %ld | %.2f | %.1f | %.2f | %.1f%% | %.2f | %.2f | %.2f | %.2f |\n",
+          row.detector,
+          !image     ? "-"
+          : row.full ? "full frames"
+                     : "on demand",
+          row.spp, r.frames, wall, fps, fps / bare_fps, 100 * t.traced_fraction, t.decode_ms,
+          t.render_ms, t.detect_ms, t.metrics_ms);
       std::fflush(stdout);
     }
   } catch (const ae::Error& e) {

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pipeline/score_items.h"
 #include "tests/decoder/python_files.h"
 #include "tests/pipeline/cli_run.h"
 #include "tests/test_dirs.h"
@@ -206,14 +207,15 @@ TEST(UserFilesCli, PlanPassesTheTimecodeRateOn) {
   r = RunCli("plan --manifest " + manifest + " --timecode-fps 60 --out " + out + "/plan.mk");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string mk = ReadWholeFile(out + "/plan.mk");
+  EXPECT_TRUE(Has(mk, " --skip-fresh --newer-than $(SETTINGS) --timecode-fps 60 $(SCORE_FLAGS)\n"))
+      << mk;
   // 10 frames at the GT's own 60 Hz (not the manifest's 100).
-  EXPECT_TRUE(Has(mk,
-                  " --frames 0:10 --name phone --id m --subject amara --fps 100 "
-                  "--timecode-fps 60 $(SCORE_FLAGS) "))
-      << mk;
-  EXPECT_TRUE(Has(mk, "$(CLI) score --gt-only --avatar amara --gt " + Named(out + "/gt/m.csv") +
-                          " --frames 0:10 --id m --subject amara --fps 100 --timecode-fps 60 "))
-      << mk;
+  const std::vector<ScoreItem> items = ReadScoreItems(out + "/batches/avatar-0.items.json");
+  ASSERT_EQ(items.size(), 1u);
+  EXPECT_EQ(items[0].frames, "0:10");
+  EXPECT_EQ(items[0].name, "phone");
+  EXPECT_EQ(items[0].gt, Named(out + "/gt/m.csv"));
+  EXPECT_EQ(items[0].fps, 100);
   EXPECT_TRUE(Has(mk, " --fps-in 100 --timecode-fps 60 $(VIDEO_FLAGS) ")) << mk;
   r = RunCli("plan --manifest " + manifest + " --timecode-fps -2 --out " + out + "/plan.mk");
   EXPECT_EQ(r.code, 2) << r.err;
@@ -231,13 +233,16 @@ TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
   auto r = RunCli("plan --manifest " + manifest + " --frames 0:20 --out " + out + "/plan.mk");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string mk = ReadWholeFile(out + "/plan.mk");
-  EXPECT_TRUE(Has(mk, " --gt " + Named(out + "/gt/m.npz") + " --pred " +
-                          Named(out + "/pred/m.csv") +
-                          " --frames 0:20 --name phone --id m --subject amara "
-                          "--fps 100 $(SCORE_FLAGS) "))
-      << mk;
-  EXPECT_TRUE(Has(mk, "$(EVAL)/shards/phone/m.0-20/results.json: $(EVAL)/gt/m.0-20.done " +
-                          Named(out + "/pred/m.csv") + "\n"))
+  std::vector<ScoreItem> items = ReadScoreItems(out + "/batches/avatar-0.items.json");
+  ASSERT_EQ(items.size(), 1u);
+  EXPECT_EQ(items[0].gt, Named(out + "/gt/m.npz"));
+  EXPECT_EQ(items[0].pred, Named(out + "/pred/m.csv"));
+  EXPECT_EQ(items[0].frames, "0:20");
+  EXPECT_EQ(items[0].subject, "amara");
+  EXPECT_EQ(items[0].fps, 100);
+  EXPECT_EQ(items[0].pred_fps, 0);
+  EXPECT_TRUE(Has(mk, "$(EVAL)/shards/phone/m.0-20/results.json: " + Named(out + "/gt/m.npz") +
+                          " " + Named(out + "/pred/m.csv") + " $(SETTINGS)\n"))
       << mk;
 
   // Make runs the plan: GT cache, score, merge, tables.
@@ -273,10 +278,11 @@ TEST(UserFilesCli, ManifestWithACsvPredictionAndAnNpzGtPlansAndScores) {
   const std::string manifest60 = WriteManifest(out, "gt/m.npz", R"(, "fps": 60)");
   r = RunCli("plan --manifest " + manifest60 + " --out " + out + "/plan2.mk");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(
-      Has(ReadWholeFile(out + "/plan2.mk"), "--pred " + Named(out + "/pred/m.npy") +
-                                                " --frames 0:200 --name phone --id m --subject "
-                                                "amara --fps 100 --pred-fps 60 $(SCORE_FLAGS) "));
+  items = ReadScoreItems(out + "/batches/avatar-0.items.json");
+  ASSERT_EQ(items.size(), 1u);
+  EXPECT_EQ(items[0].pred, Named(out + "/pred/m.npy"));
+  EXPECT_EQ(items[0].frames, "0:200");
+  EXPECT_EQ(items[0].pred_fps, 60);
   EXPECT_TRUE(Has(ReadWholeFile(out + "/plan2.mk"), "--label phone --pred-fps 60)"));
 
   // Two candidates for one sequence: an error naming both.
