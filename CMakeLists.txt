@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries are also linked into the Python module (a shared
+# object), so everything is position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(AE_BUILD_TESTS "Build the tests" ON)
 option(AE_BUILD_BENCHMARKS "Build the benchmarks" ON)

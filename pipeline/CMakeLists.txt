@@ -41,3 +41,8 @@ target_sources(ae_pipeline PRIVATE video_job.cpp worst_frames_job.cpp frame_canv
 add_executable(avatar-eval main.cpp)
 target_link_libraries(avatar-eval PRIVATE ae_pipeline ae_warnings CLI11::CLI11)
 add_dependencies(avatar-eval landmark_schemes)
+
+# The Python module over the same library (pipeline/python/).
+add_subdirectory(python)
+set(AE_PYTHON_DIR ${AE_PYTHON_DIR} PARENT_SCOPE)
+set(AE_PYTHON ${AE_PYTHON} PARENT_SCOPE)

@@ -6,9 +6,11 @@
 // another model against the same GT renders only the prediction.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "decoder/npy.h"
 #include "landmarks/anchors.h"
 #include "landmarks/shape_model.h"
 #include "metrics/results_io.h"
@@ -31,6 +33,12 @@ struct ScoreJobOptions {
   // (decoder/coefficient_file.h), by extension unless *_format names it.
   std::string gt, pred;
   std::string gt_format, pred_format;
+  // In-memory coefficients instead of the files (the Python module): (T, D)
+  // in the avatar's coefficient order (pipeline/sequence.h
+  // AvatarSequenceFromArray), at gt_fps / pred_fps (0 = `fps`). `gt` and
+  // `pred` are then only the labels results.json records, and the content
+  // hash is of the array (shape and float32 values).
+  std::shared_ptr<const NpyArray> gt_data, pred_data;
   // Frame rates, Hz. A file that states its rate (CSV timecodes, JSON
   // exportFps, npz fps) uses it; otherwise gt_fps / pred_fps, where 0 means
   // `fps`. Both are put on the scoring rate `score_fps` (0 = the GT's) by

@@ -63,6 +63,21 @@ std::string Hex16(uint64_t h) {
   return hex;
 }
 
+// FNV-1a 64 of an in-memory input: "array", its shape, its float32 bytes.
+std::string ArrayHash(const NpyArray& a) {
+  uint64_t h = Fnv1a("array");
+  auto mix = [&h](const void* p, size_t n) {
+    const unsigned char* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) {
+      h ^= c[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (size_t d : a.shape) mix(&d, sizeof(d));
+  mix(a.data.data(), a.data.size() * sizeof(float));
+  return Hex16(h);
+}
+
 std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
 
 std::string DefaultCacheDir() {
@@ -112,10 +127,11 @@ SequenceInput InputOf(const AvatarSequence& a, const std::vector<std::string>& a
 // Reads one scored input (GT or prediction) and resamples it to *score_fps;
 // a *score_fps <= 0 becomes the file's own rate. `input` is what results.json
 // records of it; a name-mapping warning is appended to `warnings`.
-NpyArray ReadScoredInput(const std::string& path, const Avatar& avatar, const SequenceOptions& so,
-                         double* score_fps, SequenceInput* input,
+NpyArray ReadScoredInput(const std::string& path, const NpyArray* data, const Avatar& avatar,
+                         const SequenceOptions& so, double* score_fps, SequenceInput* input,
                          std::vector<std::string>* warnings) {
-  AvatarSequence a = LoadAvatarSequence(path, avatar, so);
+  AvatarSequence a = data ? AvatarSequenceFromArray(path, *data, avatar, so.fps)
+                          : LoadAvatarSequence(path, avatar, so);
   if (*score_fps <= 0) *score_fps = a.fps;
   *input = InputOf(a, avatar.coefficient_names);
   input->timecode_fps = a.format == "csv" ? so.timecode_fps : 0;
@@ -178,12 +194,14 @@ Setup LoadItem(const AvatarSetup& a, const ScoreJobOptions& o, bool need_pred) {
   so.format = o.gt_format;
   so.fps = o.gt_fps > 0 ? o.gt_fps : o.fps;
   s.score_fps = o.score_fps;
-  s.gt = ReadScoredInput(o.gt, a.avatar, so, &s.score_fps, &s.gt_input, &s.warnings);
+  s.gt =
+      ReadScoredInput(o.gt, o.gt_data.get(), a.avatar, so, &s.score_fps, &s.gt_input, &s.warnings);
   long t = static_cast<long>(s.gt.rows());
   if (need_pred) {
     so.format = o.pred_format;
     so.fps = o.pred_fps > 0 ? o.pred_fps : o.fps;
-    s.pred = ReadScoredInput(o.pred, a.avatar, so, &s.score_fps, &s.pred_input, &s.warnings);
+    s.pred = ReadScoredInput(o.pred, o.pred_data.get(), a.avatar, so, &s.score_fps, &s.pred_input,
+                             &s.warnings);
     const long tp = static_cast<long>(s.pred.rows());
     const std::string at = s.gt_input.resampled || s.pred_input.resampled
                                ? " at " + FormatNumber(s.score_fps) + " Hz"
@@ -193,14 +211,14 @@ Setup LoadItem(const AvatarSetup& a, const ScoreJobOptions& o, bool need_pred) {
                        o.gt + " has " + std::to_string(t) +
                        " (pass --trim to score the common length)");
     t = std::min(t, tp);
-    s.pred_hash = HashFile(o.pred);
+    s.pred_hash = o.pred_data ? ArrayHash(*o.pred_data) : HashFile(o.pred);
   }
   s.total_frames = t;
   const FrameRange r =
       (o.frames.empty() ? FrameRange{} : FrameRange::Parse(o.frames)).Resolve(t, o.gt);
   s.begin = r.begin;
   s.end = r.end;
-  s.gt_hash = HashFile(o.gt);
+  s.gt_hash = o.gt_data ? ArrayHash(*o.gt_data) : HashFile(o.gt);
   if (!a.method.warning.empty()) s.warnings.push_back(a.method.warning);
 
   // The cache key: every input the GT landmarks depend on. v2: the face
@@ -563,6 +581,32 @@ std::string ScoreSession::PrepareGtCache(const ScoreJobOptions& o, bool* was_cac
   }
   return entry;
 }
+
+Landmarks ScoreSession::Landmark(const ScoreJobOptions& o) {
+  if (std::string p = ScoreValidate(o, false); !p.empty()) throw UsageError(p);
+  if (std::string m = Mismatch(o); !m.empty())
+    throw UsageError("score session: the item differs in " + m);
+  AvatarSetup& a = impl_->a;
+  const Setup s = LoadItem(a, o, false);
+  Landmarks lm;
+  lm.Resize(static_cast<int>(s.end - s.begin), a.scheme.size());
+  lm.image_width = a.render.width;
+  lm.image_height = a.render.height;
+  RunFrames(a, impl_->pool, s, o, false, false, &lm);
+  return lm;
+}
+
+NpyArray ScoreSession::Coefficients(const ScoreJobOptions& o) {
+  if (std::string p = ScoreValidate(o, false); !p.empty()) throw UsageError(p);
+  const Setup s = LoadItem(impl_->a, o, false);
+  const size_t d = s.gt.cols();
+  NpyArray out;
+  out.shape = {static_cast<size_t>(s.end - s.begin), d};
+  out.data.assign(s.gt.data.begin() + s.begin * d, s.gt.data.begin() + s.end * d);
+  return out;
+}
+
+const Avatar& ScoreSession::avatar() const { return impl_->a.avatar; }
 
 ScoreJobResult ScoreSession::Score(const ScoreJobOptions& o) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);

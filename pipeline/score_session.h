@@ -14,6 +14,8 @@
 #include <memory>
 #include <string>
 
+#include "decoder/avatar.h"
+#include "landmarks/landmarks.h"
 #include "pipeline/score_job.h"
 
 namespace ae {
@@ -36,6 +38,17 @@ class ScoreSession {
   // Fills the GT landmark cache entry of `item` (no prediction needed);
   // returns the entry's folder.
   std::string PrepareGtCache(const ScoreJobOptions& item, bool* was_cached);
+
+  // The session detector's landmarks of item.gt's frames (item.pred is not
+  // read; no cache): what `score` computes for a GT. NaN points and found 0
+  // where the image detector finds no face.
+  Landmarks Landmark(const ScoreJobOptions& item);
+
+  // The (T, D) coefficient frames of item.gt that Score and Landmark work
+  // on: read, checked, put on the scoring rate and cut to item.frames.
+  NpyArray Coefficients(const ScoreJobOptions& item);
+
+  const Avatar& avatar() const;
 
   // "" when `item` can be scored by this session, else the first session
   // field that differs, as "--flag: A vs B".

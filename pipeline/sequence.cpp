@@ -33,6 +33,44 @@ std::string AvatarSequence::Warning() const {
   return w;
 }
 
+namespace {
+
+// A positional (T, columns) input of `avatar` (file_shape as stored).
+void CheckPositionalShape(const std::string& path, const std::vector<size_t>& file_shape,
+                          size_t t_count, size_t columns, const Avatar& avatar) {
+  const size_t d = static_cast<size_t>(avatar.coefficient_count());
+  if (avatar.coefficient_kind == CoefficientKind::kPositions && columns != d) {
+    std::string shape;
+    for (size_t k = 0; k < file_shape.size(); ++k)
+      shape += (k ? ", " : "") + std::to_string(file_shape[k]);
+    if (file_shape.empty()) shape = std::to_string(t_count) + ", " + std::to_string(columns);
+    const std::string v = std::to_string(avatar.vertex_count());
+    throw InputError(path + ": shape (" + shape + "): expected (T, V*3) = (T, " +
+                     std::to_string(d) + ") or (T, " + v + ", 3) vertex positions of template " +
+                     avatar.source + " (V = " + v + ")");
+  }
+  if (columns != d)
+    throw InputError(path + ": shape (" + std::to_string(t_count) + ", " + std::to_string(columns) +
+                     "): " + std::to_string(columns) + " columns, but avatar " + avatar.source +
+                     " has " + std::to_string(d) + " coefficients");
+}
+
+// At least one frame, every value finite (the error names frame and column).
+void CheckFramesFinite(const std::string& path, const NpyArray& seq, const Avatar& avatar) {
+  const size_t d = seq.cols(), t_count = seq.rows();
+  if (t_count == 0) throw InputError(path + ": shape (0, " + std::to_string(d) + "): no frames");
+  for (size_t t = 0; t < t_count; ++t)
+    for (size_t c = 0; c < d; ++c) {
+      const float v = seq.data[t * d + c];
+      if (!std::isfinite(v))
+        throw InputError(path + ": frame " + std::to_string(t) + ", column " + std::to_string(c) +
+                         " (" + avatar.coefficient_names[c] + "): value " + std::to_string(v) +
+                         " is not finite");
+    }
+}
+
+}  // namespace
+
 AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
                                   const SequenceOptions& o) {
   if (std::string p = CheckOptions(o); !p.empty()) throw UsageError(p);
@@ -52,22 +90,7 @@ AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
   const size_t d = static_cast<size_t>(avatar.coefficient_count());
   const size_t t_count = file.frames;
   if (file.names.empty()) {
-    if (positions && file.columns != d) {
-      std::string shape;
-      for (size_t k = 0; k < file.file_shape.size(); ++k)
-        shape += (k ? ", " : "") + std::to_string(file.file_shape[k]);
-      if (file.file_shape.empty())
-        shape = std::to_string(t_count) + ", " + std::to_string(file.columns);
-      const std::string v = std::to_string(avatar.vertex_count());
-      throw InputError(path + ": shape (" + shape + "): expected (T, V*3) = (T, " +
-                       std::to_string(d) + ") or (T, " + v + ", 3) vertex positions of template " +
-                       avatar.source + " (V = " + v + ")");
-    }
-    if (file.columns != d)
-      throw InputError(path + ": shape (" + std::to_string(t_count) + ", " +
-                       std::to_string(file.columns) + "): " + std::to_string(file.columns) +
-                       " columns, but avatar " + avatar.source + " has " + std::to_string(d) +
-                       " coefficients");
+    CheckPositionalShape(path, file.file_shape, t_count, file.columns, avatar);
     s.seq.shape = {t_count, d};
     s.seq.data = std::move(file.data);
   } else {
@@ -88,15 +111,32 @@ AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
         if (const int j = s.mapping.column_of[c]; j >= 0)
           s.seq.data[t * d + c] = file.data[t * file.columns + j];
   }
-  if (t_count == 0) throw InputError(path + ": shape (0, " + std::to_string(d) + "): no frames");
-  for (size_t t = 0; t < t_count; ++t)
-    for (size_t c = 0; c < d; ++c) {
-      const float v = s.seq.data[t * d + c];
-      if (!std::isfinite(v))
-        throw InputError(path + ": frame " + std::to_string(t) + ", column " + std::to_string(c) +
-                         " (" + avatar.coefficient_names[c] + "): value " + std::to_string(v) +
-                         " is not finite");
-    }
+  CheckFramesFinite(path, s.seq, avatar);
+  return s;
+}
+
+AvatarSequence AvatarSequenceFromArray(const std::string& label, const NpyArray& array,
+                                       const Avatar& avatar, double fps) {
+  if (!(fps > 0) || !std::isfinite(fps))
+    throw UsageError(label + ": fps = " + FormatNumber(fps) + ": must be > 0");
+  const size_t t_count = array.shape.empty() ? 0 : array.shape[0];
+  size_t columns = 1;
+  for (size_t k = 1; k < array.shape.size(); ++k) columns *= array.shape[k];
+  const bool positions = avatar.coefficient_kind == CoefficientKind::kPositions;
+  if (array.shape.size() != 2 && !(positions && array.shape.size() == 3)) {
+    std::string shape;
+    for (size_t k = 0; k < array.shape.size(); ++k)
+      shape += (k ? ", " : "") + std::to_string(array.shape[k]);
+    throw InputError(label + ": shape (" + shape + "): expected (T, D)");
+  }
+  CheckPositionalShape(label, array.shape, t_count, columns, avatar);
+  AvatarSequence s;
+  s.path = label;
+  s.format = "array";
+  s.fps = fps;
+  s.seq.shape = {t_count, columns};
+  s.seq.data = array.data;
+  CheckFramesFinite(label, s.seq, avatar);
   return s;
 }
 

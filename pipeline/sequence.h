@@ -52,6 +52,13 @@ struct AvatarSequence {
 AvatarSequence LoadAvatarSequence(const std::string& path, const Avatar& avatar,
                                   const SequenceOptions& options);
 
+// An in-memory (T, D) array (the Python module's input) checked as a
+// positional file is: D == the avatar's coefficient count (a template-mesh
+// avatar: (T, V*3) or (T, V, 3) positions), at least one frame, every value
+// finite; `label` names it in errors; its rate is `fps`. Throws ae::Error.
+AvatarSequence AvatarSequenceFromArray(const std::string& label, const NpyArray& array,
+                                       const Avatar& avatar, double fps);
+
 // LoadAvatarSequence(path, avatar, {}).seq: any format at its own rate.
 NpyArray LoadSequenceFor(const std::string& path, const Avatar& avatar);
 

@@ -20,6 +20,7 @@ PACKAGES=(
   libtinyobjloader-dev
   libnanoflann-dev
   libonnx-dev libprotobuf-dev python3-onnx
+  python3-dev pybind11-dev python3-pytest
 )
 
 missing=()

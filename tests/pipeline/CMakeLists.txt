@@ -23,7 +23,8 @@ ae_add_test(NAME score_test SOURCES score_test.cpp LIBS ae_pipeline ae_metrics
 add_dependencies(score_test avatars demo_sequences landmark_model)
 
 # ScoreSession: many items in one process, byte-identical to fresh jobs.
-ae_add_test(NAME score_session_test SOURCES score_session_test.cpp LIBS ae_pipeline)
+ae_add_test(NAME score_session_test SOURCES score_session_test.cpp LIBS ae_pipeline
+  SLOW_CASES "ScoreSession.ItemsAreByteIdenticalToFreshJobsWithTheImageDetector")
 add_dependencies(score_session_test avatars demo_sequences landmark_model)
 
 # `score --items`: one process, many items, each as its own `score` run.

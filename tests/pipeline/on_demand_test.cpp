@@ -4,7 +4,9 @@
 // noisy predictions, while far fewer pixels are traced.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cstring>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,10 @@ struct Case {
   const char* sequence;  // GT or a prediction, under demo/
   int spp;
 };
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.avatar << " " << c.sequence << " " << c.spp << " spp";
+}
 
 class OnDemandTest : public ::testing::TestWithParam<Case> {};
 
@@ -77,7 +83,14 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Case{"kenji", "gt/kenji_conversation.npy", 1},
                       Case{"amara", "predictions/noise_0.10/amara_descriptive.npy", 1},
                       Case{"lukas", "gt/lukas_descriptive.npy", 4},
-                      Case{"kenji", "predictions/noise_0.10/kenji_descriptive.npy", 4}));
+                      Case{"kenji", "predictions/noise_0.10/kenji_descriptive.npy", 4}),
+    [](const ::testing::TestParamInfo<Case>& info) {
+      std::string s = std::string(info.param.avatar) + "_" + info.param.sequence + "_" +
+                      std::to_string(info.param.spp) + "spp";
+      for (char& ch : s)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return s;
+    });
 
 }  // namespace
 }  // namespace ae
