@@ -147,6 +147,15 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
   std::vector<std::string> avatars;
   std::vector<std::vector<ScoreItem>> avatar_items;
   std::vector<std::string> avatar_first;  // $(EVAL)/shards/... of each avatar's first item
+  // Per GT shard its items (every model): one Slurm array task each
+  // (Makefile.eval `slurm`), which renders that GT once and scores them.
+  std::vector<std::vector<ScoreItem>> shard_items;
+  auto task_path = [&](size_t k) {
+    return ((eval_dir.empty() ? fs::path(".") : eval_dir) / "slurm" /
+            ("task-" + std::to_string(k) + ".items.json"))
+        .lexically_normal()
+        .string();
+  };
   auto items_path = [&](size_t k) {
     return ((eval_dir.empty() ? fs::path(".") : eval_dir) / "batches" /
             ("avatar-" + std::to_string(k) + ".items.json"))
@@ -189,6 +198,7 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
     for (const auto& [b, e] : shards) {
       const std::string range = std::to_string(b) + ":" + std::to_string(e);
       const std::string tag = s.id + "." + std::to_string(b) + "-" + std::to_string(e);
+      shard_items.emplace_back();
       for (size_t k = 0; k < m.models.size(); ++k) {
         const ManifestModel& mm = m.models[k];
         const std::string pred = MakeSafe(Abs(mm.PredictionFor(s)), "model " + mm.name);
@@ -222,6 +232,7 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
         item.out = Abs(
             ((eval_dir.empty() ? fs::path(".") : eval_dir) / "shards" / mm.name / tag).string());
         if (avatar_items[ai].empty()) avatar_first.push_back(dir);
+        shard_items.back().push_back(item);
         avatar_items[ai].push_back(std::move(item));
       }
     }
@@ -251,7 +262,10 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
   // with -j the avatars' `score --items` processes start side by side.
   std::string first_var = "AE_AVATAR_FIRST :=";
   for (const std::string& first : avatar_first) first_var += " " + first + "/results.json";
-  mk += first_var + "\n\n";
+  mk += first_var + "\n";
+  mk += "AE_SLURM_TASKS := " + std::to_string(shard_items.size()) + "\n";
+  mk += "AE_SLURM_DIR := " + MakeSafe(Abs(fs::path(task_path(0)).parent_path().string()), "slurm folder") +
+        "\n\n";
   for (size_t k = 0; k < m.models.size(); ++k) {
     const std::string dir = "$(EVAL)/models/" + m.models[k].name;
     std::string deps;
@@ -264,10 +278,9 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
   if (fs::path(o.out).has_parent_path()) fs::create_directories(fs::path(o.out).parent_path(), ec);
   // Items files first (rewritten only when they change), then the fragment
   // that names them.
-  for (size_t k = 0; k < avatar_items.size(); ++k) {
-    const std::string path = items_path(k);
+  auto write_if_changed = [&](const std::string& path, const std::vector<ScoreItem>& items) {
     const std::string tmp = path + ".new";
-    WriteScoreItems(tmp, avatar_items[k]);
+    WriteScoreItems(tmp, items);
     std::ifstream a(path, std::ios::binary), b(tmp, std::ios::binary);
     const std::string old((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
     const std::string now((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
@@ -275,7 +288,9 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
       fs::remove(tmp, ec);
     else
       fs::rename(tmp, path);
-  }
+  };
+  for (size_t k = 0; k < avatar_items.size(); ++k) write_if_changed(items_path(k), avatar_items[k]);
+  for (size_t k = 0; k < shard_items.size(); ++k) write_if_changed(task_path(k), shard_items[k]);
   WriteFileAtomic(o.out, mk);
   return result;
 }

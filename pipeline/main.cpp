@@ -403,6 +403,8 @@ int main(int argc, char** argv) {
   score_cmd->add_flag("--skip-fresh", score_items.skip_fresh,
                       "With --items: skip an item whose results.json is newer than its GT, "
                       "prediction and every --newer-than file (and lock ITEMS.lock)");
+  score_cmd->add_flag("--count-stale", score_items.count_stale,
+                      "With --items --skip-fresh: print how many items are stale and exit");
   score_cmd->add_option("--newer-than", score_items.newer_than,
                         "With --items --skip-fresh: results must also be newer than this file");
   score_cmd->get_option("--pred")->required(false);
@@ -659,6 +661,10 @@ int main(int argc, char** argv) {
                              it.out.c_str(), res->frames,
                              res->seconds > 0 ? res->frames / res->seconds : 0.0);
             });
+        if (score_items.count_stale) {
+          std::printf("%d\n", r.stale);
+          return ae::kExitOk;
+        }
         for (const std::string& w : r.warnings)
           std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());
         // A run that found everything fresh (make's later shards of the

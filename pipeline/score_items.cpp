@@ -64,7 +64,7 @@ bool Fresh(const ScoreItem& item, const std::vector<std::string>& inputs) {
   if (ec) return false;
   for (const std::string& f : inputs) {
     const auto ti = fs::last_write_time(f, ec);
-    if (ec || !(ti < t)) return false;
+    if (ec || t < ti) return false;  // as make: stale only when an input is newer
   }
   return true;
 }
@@ -148,6 +148,7 @@ void WriteScoreItems(const std::string& path, const std::vector<ScoreItem>& item
 
 std::string ScoreItemsOptions::Validate() const {
   if (items.empty()) return "--items: required";
+  if (count_stale && !skip_fresh) return "--count-stale: needs --skip-fresh";
   return "";
 }
 
@@ -160,7 +161,7 @@ ScoreItemsResult RunScoreItems(
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<ScoreItem> items = ReadScoreItems(o.items);
   std::unique_ptr<ItemsLock> lock;
-  if (o.skip_fresh) lock = std::make_unique<ItemsLock>(o.items);
+  if (o.skip_fresh && !o.count_stale) lock = std::make_unique<ItemsLock>(o.items);
   ScoreItemsResult result;
   result.items = static_cast<int>(items.size());
   std::map<std::string, std::unique_ptr<ScoreSession>> sessions;  // by avatar
@@ -188,6 +189,8 @@ ScoreItemsResult RunScoreItems(
         continue;
       }
     }
+    ++result.stale;
+    if (o.count_stale) continue;
     try {
       std::unique_ptr<ScoreSession>& session = sessions[it.avatar];
       if (!session) session = std::make_unique<ScoreSession>(s);

@@ -44,11 +44,15 @@ struct ScoreItemsOptions {
   // ITEMS.lock, so concurrent runs of one items file score each item once.
   bool skip_fresh = false;
   std::vector<std::string> newer_than;  // --newer-than FILE (repeatable)
+  // --count-stale: with skip_fresh, only count the items that would be
+  // scored (ScoreItemsResult::scored stays 0; nothing is loaded or written).
+  bool count_stale = false;
   std::string Validate() const;
 };
 
 struct ScoreItemsResult {
   int items = 0, scored = 0, fresh = 0;
+  int stale = 0;  // items not fresh (with count_stale: not scored)
   long frames = 0;                    // frames scored
   double seconds = 0;                 // wall clock, loading included
   std::vector<std::string> warnings;  // per item, deduplicated

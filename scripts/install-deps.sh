@@ -21,6 +21,7 @@ PACKAGES=(
   libnanoflann-dev
   libonnx-dev libprotobuf-dev python3-onnx
   python3-dev pybind11-dev python3-pytest
+  slurm-wlm munge
 )
 
 missing=()

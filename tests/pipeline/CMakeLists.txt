@@ -83,6 +83,16 @@ add_test(NAME batch_test
           ${CMAKE_CURRENT_BINARY_DIR}/tmp/batch)
 set_tests_properties(batch_test PROPERTIES LABELS slow TIMEOUT 1500)
 
+# Makefile.eval `slurm` on a single-node Slurm cluster the test starts
+# (munge, slurmctld, slurmd): byte-identical to the local run, also after a
+# cancelled array task and a re-submission. Skipped (77) where it cannot run.
+add_test(NAME slurm_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:avatar-eval>
+          ${PROJECT_SOURCE_DIR}/Makefile.eval ${AE_ASSET_BUILD_DIR}/demo/manifest.json
+          ${CMAKE_CURRENT_BINARY_DIR}/tmp/slurm)
+set_tests_properties(slurm_test PROPERTIES LABELS slow TIMEOUT 1500 SKIP_RETURN_CODE 77
+  RUN_SERIAL FALSE)
+
 # `score`, `table`, `merge`, `compare` through the binary: exit codes, messages.
 ae_add_test(NAME score_cli_test SOURCES score_cli_test.cpp LIBS ae_pipeline)
 target_compile_definitions(score_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
