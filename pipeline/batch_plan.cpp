@@ -264,8 +264,8 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
   for (const std::string& first : avatar_first) first_var += " " + first + "/results.json";
   mk += first_var + "\n";
   mk += "AE_SLURM_TASKS := " + std::to_string(shard_items.size()) + "\n";
-  mk += "AE_SLURM_DIR := " + MakeSafe(Abs(fs::path(task_path(0)).parent_path().string()), "slurm folder") +
-        "\n\n";
+  mk += "AE_SLURM_DIR := " +
+        MakeSafe(Abs(fs::path(task_path(0)).parent_path().string()), "slurm folder") + "\n\n";
   for (size_t k = 0; k < m.models.size(); ++k) {
     const std::string dir = "$(EVAL)/models/" + m.models[k].name;
     std::string deps;

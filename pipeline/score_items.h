@@ -52,7 +52,7 @@ struct ScoreItemsOptions {
 
 struct ScoreItemsResult {
   int items = 0, scored = 0, fresh = 0;
-  int stale = 0;  // items not fresh (with count_stale: not scored)
+  int stale = 0;                      // items not fresh (with count_stale: not scored)
   long frames = 0;                    // frames scored
   double seconds = 0;                 // wall clock, loading included
   std::vector<std::string> warnings;  // per item, deduplicated

@@ -10,6 +10,8 @@
 # Usage: batch_test.sh CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR
 # (registered in tests/pipeline/CMakeLists.txt; label slow).
 set -u
+# shellcheck source=reduced_demo_manifest.sh
+source "$(dirname "$0")/reduced_demo_manifest.sh"
 
 if [ $# -ne 4 ]; then
   echo "usage: $0 CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR" >&2
@@ -57,18 +59,7 @@ mkdir -p "$TMP" || fail "$TMP: cannot create"
 cd "$TMP" || fail "$TMP: cannot enter"
 
 # 2 sequences x 3 models, pointing at the demo's files by absolute path.
-cat > manifest.json << EOF
-{"schema": "avatar-eval/manifest", "version": 1,
- "sequences": [
-  {"id": "amara_descriptive", "avatar": "amara", "subject": "amara", "task": "descriptive",
-   "gt": "$DEMO/gt/amara_descriptive.npy", "fps": 100},
-  {"id": "kenji_conversation", "avatar": "kenji", "subject": "kenji", "task": "conversation",
-   "gt": "$DEMO/gt/kenji_conversation.npy", "fps": 100}],
- "models": [
-  {"name": "copy", "predictions": "$DEMO/predictions/copy"},
-  {"name": "delay_80ms", "predictions": "$DEMO/predictions/delay_80ms"},
-  {"name": "smooth_s4", "predictions": "$DEMO/predictions/smooth_s4"}]}
-EOF
+write_reduced_manifest "$DEMO" manifest.json
 
 # A short window (2 shards of 20 frames per sequence, so shards and merges
 # are exercised), the image detector, few bootstrap resamples.

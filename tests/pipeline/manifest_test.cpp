@@ -460,7 +460,13 @@ TEST(BatchPlan, OneRulePerModelAndShardAndOneItemsFilePerAvatar) {
                   "$(EVAL)/shards/m1/b.0-12/results.json\n"))
       << mk;
   EXPECT_TRUE(Has(mk, "\t$(CLI) merge --name m1 --out $(EVAL)/models/m1 ")) << mk;
-  EXPECT_EQ(OtherFiles(dir + "/eval", {"plan.mk", "batches"}), std::vector<std::string>{});
+  // Slurm: one items file per GT shard, every model of it.
+  EXPECT_TRUE(Has(mk, "\nAE_SLURM_TASKS := 2\n")) << mk;
+  const std::vector<ScoreItem> task1 = ReadScoreItems(dir + "/eval/slurm/task-1.items.json");
+  ASSERT_EQ(task1.size(), 2u);
+  EXPECT_EQ(task1[0].out, Named(dir + "/eval/shards/m1/b.0-12"));
+  EXPECT_EQ(task1[1].out, Named(dir + "/eval/shards/m2/b.0-12"));
+  EXPECT_EQ(OtherFiles(dir + "/eval", {"plan.mk", "batches", "slurm"}), std::vector<std::string>{});
 
   // The same inputs give the same bytes (Make sees no change), and the items
   // files are not rewritten.
@@ -538,7 +544,7 @@ TEST(BatchPlan, FramesRestrictTheRange) {
   ExpectError([&] { RunBatchPlan(Plan(manifest, out, 0, "7")); }, Error::Kind::kUsage,
               {"--frames", "'7'"});
   EXPECT_EQ(ReadAll(out), before);
-  EXPECT_EQ(OtherFiles(dir, {"plan.mk", "m.json", "gt", "pred", "batches"}),
+  EXPECT_EQ(OtherFiles(dir, {"plan.mk", "m.json", "gt", "pred", "batches", "slurm"}),
             std::vector<std::string>{});
 }
 

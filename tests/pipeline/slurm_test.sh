@@ -12,6 +12,8 @@
 #
 # Usage: slurm_test.sh CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR
 set -u
+# shellcheck source=reduced_demo_manifest.sh
+source "$(dirname "$0")/reduced_demo_manifest.sh"
 if [ $# -ne 4 ]; then
   echo "usage: $0 CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR" >&2
   exit 2
@@ -96,18 +98,7 @@ done
 say "cluster up: $(sinfo -h -o '%P %D %t %N')"
 
 # ---------------------------------------------------------------- inputs
-cat > manifest.json << EOF
-{"schema": "avatar-eval/manifest", "version": 1,
- "sequences": [
-  {"id": "amara_descriptive", "avatar": "amara", "subject": "amara", "task": "descriptive",
-   "gt": "$DEMO/gt/amara_descriptive.npy", "fps": 100},
-  {"id": "kenji_conversation", "avatar": "kenji", "subject": "kenji", "task": "conversation",
-   "gt": "$DEMO/gt/kenji_conversation.npy", "fps": 100}],
- "models": [
-  {"name": "copy", "predictions": "$DEMO/predictions/copy"},
-  {"name": "delay_80ms", "predictions": "$DEMO/predictions/delay_80ms"},
-  {"name": "smooth_s4", "predictions": "$DEMO/predictions/smooth_s4"}]}
-EOF
+write_reduced_manifest "$DEMO" manifest.json
 MAKE_ARGS=(-f "$MAKEFILE_EVAL" "CLI=$CLI" "MANIFEST=$TMP/manifest.json" FRAMES=600:640
   DETECTOR=image SHARD=20 THREADS=1 "EXTRA=--bootstrap 100")
 N_TASKS=4  # GT shards: 2 sequences x 2
