@@ -43,7 +43,7 @@ struct CoefficientFileOptions {
   // Names of the columns of a file without names (.npy), for error messages
   // ("frame 3, column 1 (mouthClose)"); usually the avatar's. A positional
   // file with another column count is returned unchecked for its caller to
-  // report the shape (pipeline/sequence.h does, then checks the values).
+  // report the shape (pipeline/io/sequence.h does, then checks the values).
   std::vector<std::string> positional_names;
   // Vertex positions (a template-mesh avatar): a (T, V, 3) .npy or npz
   // `weights` array is read as (T, V * 3), row-major (vertex-major, x y z).

@@ -1,5 +1,5 @@
 // The one error type of avatar-eval. Library code throws it; `main` catches it
-// in one place and maps the kind to an exit code (pipeline/exit_codes.h).
+// in one place and maps the kind to an exit code (pipeline/cli/exit_codes.h).
 //
 // Messages are one line and carry their context: the file, the field or frame,
 // the offending value and the broken constraint, e.g.

@@ -61,7 +61,7 @@ bool CnnPatchCorner(float x, float y, int block, int* x0, int* y0);
 
 // P x P x 3 bytes, row-major BGR, of the patch whose block has corner
 // (x0, y0), appended to `out`. Training patches
-// (pipeline/landmark_crops_job.h) and fitting both use it.
+// (pipeline/jobs/landmark_crops_job.h) and fitting both use it.
 void AppendCnnPatch(const Image& image, int x0, int y0, int patch_size, int scale,
                     std::vector<uint8_t>* out);
 

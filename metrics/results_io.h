@@ -65,7 +65,7 @@ struct ScoreSettings {
   std::string anchors_file;
 };
 
-// How one input coefficient file was read (pipeline/sequence.h): recorded
+// How one input coefficient file was read (pipeline/io/sequence.h): recorded
 // per sequence as "gt_input" / "pred_input".
 struct SequenceInput {
   std::string format = "npy";        // npy, npz, csv, json

@@ -1,6 +1,6 @@
 // The `avatar_eval` Python module (pybind11): a Scorer keeps the avatar, its
 // renderers and the detector loaded between calls (a ScoreSession,
-// pipeline/score_session.h), so a training loop scores checkpoints without
+// pipeline/scoring/score_session.h), so a training loop scores checkpoints without
 // a process per sequence. Every call goes through the library functions the
 // CLI uses; arrays in and out are NumPy arrays.
 //
@@ -25,8 +25,8 @@
 #include "decoder/decoder.h"
 #include "decoder/error.h"
 #include "metrics/results_io.h"
-#include "pipeline/score_session.h"
-#include "pipeline/version.h"
+#include "pipeline/io/version.h"
+#include "pipeline/scoring/score_session.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
 

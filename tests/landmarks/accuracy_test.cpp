@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "pipeline/bench_landmarks_job.h"
-#include "pipeline/landmarks_job.h"
+#include "pipeline/jobs/bench_landmarks_job.h"
+#include "pipeline/jobs/landmarks_job.h"
 
 namespace ae {
 namespace {

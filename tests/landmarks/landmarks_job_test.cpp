@@ -9,9 +9,9 @@
 
 #include "decoder/error.h"
 #include "landmarks/landmarks.h"
-#include "pipeline/bench_landmarks_job.h"
-#include "pipeline/landmarks_job.h"
-#include "pipeline/train_landmarks_job.h"
+#include "pipeline/jobs/bench_landmarks_job.h"
+#include "pipeline/jobs/landmarks_job.h"
+#include "pipeline/jobs/train_landmarks_job.h"
 #include "render/image_io.h"
 #include "tests/test_dirs.h"
 

@@ -1,4 +1,4 @@
-// `anchor` (pipeline/anchor_job.h, landmarks/anchor_fit.h). The issue-12 bar:
+// `anchor` (pipeline/jobs/anchor_job.h, landmarks/anchor_fit.h). The issue-12 bar:
 // amara simplified by gltfpack (meshoptimizer) to <= 25,000 triangles, put
 // under a root node scaled x100 and rotated 20 degrees (so no vertex order or
 // frame helps), anchored from amara itself; the placed anchors, mapped back,
@@ -21,7 +21,7 @@
 #include "landmarks/anchor_fit.h"
 #include "landmarks/anchors.h"
 #include "landmarks/oracle.h"
-#include "pipeline/anchor_job.h"
+#include "pipeline/jobs/anchor_job.h"
 #include "tests/pipeline/cli_run.h"
 #include "tests/test_dirs.h"
 

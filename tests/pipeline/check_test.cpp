@@ -1,6 +1,6 @@
 // `avatar-eval check`: parsing, tolerance patterns, per-metric decisions,
 // the report, JUnit XML, and the exit codes of the binary.
-#include "pipeline/check_job.h"
+#include "pipeline/reports/check_job.h"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "decoder/error.h"
-#include "pipeline/junit.h"
+#include "pipeline/reports/junit.h"
 #include "tests/pipeline/cli_run.h"
 #include "tests/test_dirs.h"
 

@@ -1,6 +1,6 @@
 // `avatar-eval compare-images`: idiff-style thresholds, mismatches, folder
 // mode, the difference image, and the exit codes of the binary.
-#include "pipeline/compare_images_job.h"
+#include "pipeline/reports/compare_images_job.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>

@@ -1,4 +1,4 @@
-#include "pipeline/frame_range.h"
+#include "pipeline/io/frame_range.h"
 
 #include <gtest/gtest.h>
 

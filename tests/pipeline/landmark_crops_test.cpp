@@ -1,6 +1,6 @@
-// `landmark-crops` (pipeline/landmark_crops_job.h): the CNN stages' training
+// `landmark-crops` (pipeline/jobs/landmark_crops_job.h): the CNN stages' training
 // patches, on a few renders of one built-in avatar.
-#include "pipeline/landmark_crops_job.h"
+#include "pipeline/jobs/landmark_crops_job.h"
 
 #include <cmath>
 #include <filesystem>

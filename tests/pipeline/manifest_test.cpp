@@ -2,7 +2,7 @@
 // errors naming the file and the field) and `avatar-eval plan` (RunBatchPlan:
 // rule counts, shards, --frames, missing or mismatched inputs, no output on
 // error). Small manifests and .npy files in temp folders; nothing is rendered.
-#include "pipeline/manifest.h"
+#include "pipeline/batch/manifest.h"
 
 #include <gtest/gtest.h>
 
@@ -16,8 +16,8 @@
 
 #include "decoder/error.h"
 #include "decoder/npy.h"
-#include "pipeline/batch_plan.h"
-#include "pipeline/score_items.h"
+#include "pipeline/batch/batch_plan.h"
+#include "pipeline/scoring/score_items.h"
 #include "tests/test_dirs.h"
 
 namespace ae {

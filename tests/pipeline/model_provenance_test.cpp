@@ -1,7 +1,7 @@
-// A landmark model records what it was trained for (pipeline/model_provenance.h):
+// A landmark model records what it was trained for (pipeline/scoring/model_provenance.h):
 // the avatars' content hashes and the scheme; a model made for other avatars
 // is refused unless named explicitly.
-#include "pipeline/model_provenance.h"
+#include "pipeline/scoring/model_provenance.h"
 
 #include <filesystem>
 #include <fstream>
@@ -11,7 +11,7 @@
 
 #include "assets/builtin.h"
 #include "decoder/error.h"
-#include "pipeline/landmarks_job.h"
+#include "pipeline/jobs/landmarks_job.h"
 #include "tests/test_dirs.h"
 
 namespace ae {

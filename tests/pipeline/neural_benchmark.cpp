@@ -27,7 +27,7 @@
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "decoder/npy.h"
-#include "pipeline/score_job.h"
+#include "pipeline/scoring/score_job.h"
 
 namespace {
 

@@ -15,8 +15,8 @@
 #include "decoder/gltf_loader.h"
 #include "decoder/npy.h"
 #include "landmarks/anchors.h"
-#include "pipeline/frame_landmarks.h"
-#include "pipeline/on_demand_pixels.h"
+#include "pipeline/scoring/frame_landmarks.h"
+#include "pipeline/scoring/on_demand_pixels.h"
 #include "render/renderer.h"
 
 namespace ae {

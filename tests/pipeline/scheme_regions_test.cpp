@@ -13,9 +13,9 @@
 #include "landmarks/scheme.h"
 #include "metrics/frame_record.h"
 #include "metrics/results_io.h"
-#include "pipeline/compare_job.h"
-#include "pipeline/merge_job.h"
-#include "pipeline/table_job.h"
+#include "pipeline/batch/merge_job.h"
+#include "pipeline/reports/compare_job.h"
+#include "pipeline/reports/table_job.h"
 #include "tests/pipeline/scheme_regions_util.h"
 #include "tests/test_dirs.h"
 

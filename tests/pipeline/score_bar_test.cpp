@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "metrics/summary.h"
-#include "pipeline/score_job.h"
-#include "pipeline/score_session.h"
+#include "pipeline/scoring/score_job.h"
+#include "pipeline/scoring/score_session.h"
 #include "tests/test_dirs.h"
 
 namespace ae {

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "decoder/error.h"
-#include "pipeline/score_job.h"
+#include "pipeline/scoring/score_job.h"
 #include "tests/pipeline/bare_kernel.h"
 
 int main(int argc, char** argv) {

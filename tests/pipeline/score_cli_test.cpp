@@ -1,4 +1,4 @@
-// The scoring commands through the binary: exit codes (pipeline/exit_codes.h),
+// The scoring commands through the binary: exit codes (pipeline/cli/exit_codes.h),
 // one-line errors, and no output left behind on failure.
 #include <gtest/gtest.h>
 

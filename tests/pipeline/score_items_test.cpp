@@ -1,7 +1,7 @@
 // `score --items`: many items in one process give each item the folder a
 // separate `score` gives it; --skip-fresh redoes exactly the stale items;
 // a bad items file is one error naming the file, item and field.
-#include "pipeline/score_items.h"
+#include "pipeline/scoring/score_items.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // A ScoreSession scoring many items gives each the bytes a fresh RunScoreJob
 // gives it (whatever it scored before, with fewer or more workers, GT cached
 // or not), and refuses an item of other session settings by name.
-#include "pipeline/score_session.h"
+#include "pipeline/scoring/score_session.h"
 
 #include <gtest/gtest.h>
 

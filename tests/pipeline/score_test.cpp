@@ -1,6 +1,6 @@
 // `score` end to end on short ranges: exactness (GT against itself), shard
 // merging bit for bit, thread-count independence, the GT cache, and bad input.
-#include "pipeline/score_job.h"
+#include "pipeline/scoring/score_job.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +14,8 @@
 #include "decoder/error.h"
 #include "decoder/npy.h"
 #include "metrics/results_io.h"
-#include "pipeline/merge_job.h"
-#include "pipeline/table_job.h"
+#include "pipeline/batch/merge_job.h"
+#include "pipeline/reports/table_job.h"
 #include "tests/test_dirs.h"
 #include "tests/test_folders.h"
 

@@ -1,4 +1,4 @@
-#include "pipeline/sequence.h"
+#include "pipeline/io/sequence.h"
 
 #include <gtest/gtest.h>
 

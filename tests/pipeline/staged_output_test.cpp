@@ -1,4 +1,4 @@
-#include "pipeline/staged_output.h"
+#include "pipeline/io/staged_output.h"
 
 #include <gtest/gtest.h>
 

@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pipeline/score_items.h"
+#include "pipeline/scoring/score_items.h"
 #include "tests/decoder/python_files.h"
 #include "tests/pipeline/cli_run.h"
 #include "tests/test_dirs.h"

@@ -24,7 +24,7 @@
 #include "decoder/npy.h"
 #include "landmarks/anchors.h"
 #include "metrics/geometry.h"
-#include "pipeline/sequence.h"
+#include "pipeline/io/sequence.h"
 #include "tests/decoder/python_files.h"
 #include "tests/pipeline/cli_run.h"
 #include "tests/test_dirs.h"

@@ -3,7 +3,7 @@
 // (PSNR of the decoded panels against renders made here); bad options and
 // inputs fail with the right exit code, a message naming the culprit and no
 // output; the gallery shows the N largest per-frame errors.
-#include "pipeline/video_job.h"
+#include "pipeline/reports/video_job.h"
 
 #include <gtest/gtest.h>
 
@@ -25,8 +25,8 @@
 #include "decoder/npy.h"
 #include "metrics/frame_record.h"
 #include "metrics/results_io.h"
-#include "pipeline/score_job.h"
-#include "pipeline/worst_frames_job.h"
+#include "pipeline/reports/worst_frames_job.h"
+#include "pipeline/scoring/score_job.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
 #include "tests/pipeline/cli_run.h"
