@@ -143,7 +143,10 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
   std::vector<std::vector<std::string>> model_shards(m.models.size());
   std::string videos_var = "AE_VIDEOS :=";
   // One items file per avatar (in manifest order), scored by one process.
-  const fs::path eval_dir = fs::path(o.out).parent_path();
+  // Paths under the fragment's folder (EVAL), e.g. "batches/avatar-0.items.json".
+  const fs::path eval_dir =
+      fs::path(o.out).has_parent_path() ? fs::path(o.out).parent_path() : fs::path(".");
+  auto in_eval = [&](const fs::path& rel) { return (eval_dir / rel).lexically_normal().string(); };
   std::vector<std::string> avatars;
   std::vector<std::vector<ScoreItem>> avatar_items;
   std::vector<std::string> avatar_first;  // $(EVAL)/shards/... of each avatar's first item
@@ -151,16 +154,10 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
   // (Makefile.eval `slurm`), which renders that GT once and scores them.
   std::vector<std::vector<ScoreItem>> shard_items;
   auto task_path = [&](size_t k) {
-    return ((eval_dir.empty() ? fs::path(".") : eval_dir) / "slurm" /
-            ("task-" + std::to_string(k) + ".items.json"))
-        .lexically_normal()
-        .string();
+    return in_eval("slurm/task-" + std::to_string(k) + ".items.json");
   };
   auto items_path = [&](size_t k) {
-    return ((eval_dir.empty() ? fs::path(".") : eval_dir) / "batches" /
-            ("avatar-" + std::to_string(k) + ".items.json"))
-        .lexically_normal()
-        .string();
+    return in_eval("batches/avatar-" + std::to_string(k) + ".items.json");
   };
   for (const ManifestSequence& s : m.sequences) {
     const std::string gt = MakeSafe(Abs(s.gt), "sequence " + s.id + " gt");
@@ -229,8 +226,7 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
         item.task = s.task;
         item.fps = s.fps;
         item.pred_fps = mm.fps;
-        item.out = Abs(
-            ((eval_dir.empty() ? fs::path(".") : eval_dir) / "shards" / mm.name / tag).string());
+        item.out = Abs(in_eval(fs::path("shards") / mm.name / tag));
         if (avatar_items[ai].empty()) avatar_first.push_back(dir);
         shard_items.back().push_back(item);
         avatar_items[ai].push_back(std::move(item));

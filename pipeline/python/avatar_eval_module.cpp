@@ -124,6 +124,7 @@ class Scorer {
     // The frames `score` would take of this input (rate, range, checks).
     const NpyArray seq = session_->Coefficients(o);
     RenderOptions ro = base_.render;
+    ro.aovs = false;  // colour only
     const size_t t = seq.rows(), w = ro.width, h = ro.height;
     py::array_t<uint8_t> out({t, h, w, size_t{3}});
     uint8_t* dst = out.mutable_data();

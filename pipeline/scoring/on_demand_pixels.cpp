@@ -36,9 +36,6 @@ void OnDemandPixels::Need(const PixelRect* rects, size_t count) {
       }
   }
   if (missing_.empty()) return;
-  // Row-major order keeps neighbouring packets together (BVH and texture
-  // locality); each block's pixels do not depend on the order.
-  std::sort(missing_.begin(), missing_.end());
   renderer_.RenderBlocks(missing_.data(), missing_.size());
   traced_ += missing_.size();
 }

@@ -10,8 +10,8 @@
 # Usage: batch_test.sh CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR
 # (registered in tests/pipeline/CMakeLists.txt; label slow).
 set -u
-# shellcheck source=reduced_demo_manifest.sh
-source "$(dirname "$0")/reduced_demo_manifest.sh"
+# shellcheck source=batch_common.sh
+source "$(dirname "$0")/batch_common.sh"
 
 if [ $# -ne 4 ]; then
   echo "usage: $0 CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR" >&2
@@ -192,16 +192,7 @@ done < b_killed.txt
 n_redone=$(grep -c "] scored B/shards/" b2.log)
 # Same bytes: every results.json, array and table of A's models, shards and
 # comparison, and no file in B that A lacks.
-compared=0
-while IFS= read -r f; do
-  [ -f "B/$f" ] || fail "(b) B/$f: missing (A has it)"
-  cmp -s "A/$f" "B/$f" || fail "(b) B/$f differs from A/$f"
-  compared=$((compared + 1))
-done < <(cd A && find models shards comparison.md comparison.csv comparison.tex -type f \
-  -not -path '*/.*' | LC_ALL=C sort)
-extra=$(cd B && find models shards comparison.md comparison.csv comparison.tex -type f \
-  -not -path '*/.*' | while IFS= read -r f; do [ -f "../A/$f" ] || echo "$f"; done)
-[ -z "$extra" ] || fail "(b) files in B but not in A: $extra"
+compared=$(compare_outputs A B) || exit 1
 [ "$compared" -gt $((3 * 16)) ] || fail "(b) only $compared files compared"
 say "(b) ok in $((SECONDS - t0)) s: re-run scored $n_redone missing shards (not the $n_done done" \
   "ones); $compared files (results.json, .npy, table.md, comparison.*) identical to A"

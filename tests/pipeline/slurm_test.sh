@@ -12,8 +12,8 @@
 #
 # Usage: slurm_test.sh CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR
 set -u
-# shellcheck source=reduced_demo_manifest.sh
-source "$(dirname "$0")/reduced_demo_manifest.sh"
+# shellcheck source=batch_common.sh
+source "$(dirname "$0")/batch_common.sh"
 if [ $# -ne 4 ]; then
   echo "usage: $0 CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR" >&2
   exit 2
@@ -112,23 +112,6 @@ wait_queue() {
   done
 }
 
-# Every output of A has the same bytes in $1, and $1 has no other.
-compare_with_a() {
-  local n=0 f
-  while IFS= read -r f; do
-    [ -f "$1/$f" ] || fail "$1/$f: missing (A has it)"
-    cmp -s "A/$f" "$1/$f" || fail "$1/$f differs from A/$f"
-    n=$((n + 1))
-  done < <(cd A && find models shards comparison.md comparison.csv comparison.tex -type f \
-    -not -path '*/.*' | LC_ALL=C sort)
-  while IFS= read -r f; do
-    [ -f "A/$f" ] || fail "$1/$f: not in A"
-  done < <(cd "$1" && find models shards comparison.md comparison.csv comparison.tex -type f \
-    -not -path '*/.*' | LC_ALL=C sort)
-  [ $n -gt 40 ] || fail "only $n files compared"
-  echo $n
-}
-
 make "${MAKE_ARGS[@]}" EVAL=A -j2 > a.log 2>&1 || { tail -n 20 a.log >&2; fail "local make into A failed"; }
 say "local run into A done"
 
@@ -138,7 +121,8 @@ make "${MAKE_ARGS[@]}" EVAL=S slurm > s.log 2>&1 || { cat s.log >&2; fail "(a) m
 grep -q "$N_TASKS of $N_TASKS GT shards" s.log || fail "(a) expected all $N_TASKS tasks: $(cat s.log)"
 wait_queue 600
 [ -s S/comparison.md ] || fail "(a) no S/comparison.md (tables job log: $(tail -n 5 S/slurm/tables.log 2>&1))"
-n=$(compare_with_a S) || exit 1
+n=$(compare_outputs A S) || exit 1
+[ "$n" -gt 40 ] || fail "(a) only $n files compared"
 say "(a) ok in $((SECONDS - t0)) s: $n files identical to the local run"
 
 # ---------------------------------------------------------------- (b)
@@ -174,6 +158,7 @@ else
 fi
 wait_queue 600
 [ -s C/comparison.md ] || fail "(b) no C/comparison.md after the re-submission"
-n=$(compare_with_a C) || exit 1
+n=$(compare_outputs A C) || exit 1
+[ "$n" -gt 40 ] || fail "(b) only $n files compared"
 say "(b) ok in $((SECONDS - t0)) s: $incomplete incomplete shard(s) re-submitted, $n files identical"
 say "PASS"
