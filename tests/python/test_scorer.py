@@ -74,6 +74,24 @@ def test_landmarks_are_the_cli_landmarks(image_scorer, tmp_path):
     assert np.array_equal(got, expected)
 
 
+def test_files_numpy_wrote_and_other_array_layouts_score_alike(tmp_path):
+    """float64 .npy files written by numpy.save, float64 and Fortran-ordered
+    arrays: the same float32 frames, so the same metrics bit for bit."""
+    s = avatar_eval.Scorer(avatar="kenji", detector="oracle")
+    gt, pred = np.load(GT), np.load(PRED)
+    np.save(tmp_path / "gt64.npy", gt.astype(np.float64))
+    np.save(tmp_path / "pred64.npy", pred.astype(np.float64))
+    ref = s.score(gt, pred, frames="600:640", bootstrap=0)["metrics"]
+    for g, p in [(str(tmp_path / "gt64.npy"), str(tmp_path / "pred64.npy")),
+                 (gt.astype(np.float64), pred.astype(np.float64)),
+                 (np.asfortranarray(gt), np.asfortranarray(pred))]:
+        got = s.score(g, p, frames="600:640", bootstrap=0)["metrics"]
+        for name, m in ref.items():
+            assert got[name]["value"] == m["value"] or (
+                np.isnan(got[name]["value"]) and np.isnan(m["value"])), name
+    assert ref["mouth.mse_px2"]["value"] > 0
+
+
 def test_render_is_uint8_frames():
     s = avatar_eval.Scorer(avatar="kenji", detector="oracle")
     gt = np.load(GT)
