@@ -381,7 +381,7 @@ json GroupsJson(const Results& results) {
 
 }  // namespace
 
-std::string ResultsJson(const Results& results, const std::string& tool_version) {
+std::string ResultsJson(const Results& results, const ToolInfo& tool) {
   if (results.sources.size() != results.sequences.size())
     throw InternalError("ResultsJson: " + std::to_string(results.sources.size()) + " sources for " +
                         std::to_string(results.sequences.size()) + " sequences");
@@ -389,7 +389,8 @@ std::string ResultsJson(const Results& results, const std::string& tool_version)
   doc["schema"] = kSchema;
   doc["version"] = kVersion;
   doc["model"] = results.model;
-  doc["tool"] = {{"name", "avatar-eval"}, {"version", tool_version}};
+  doc["tool"] = {{"name", "avatar-eval"}, {"version", tool.version}};
+  if (!tool.commit.empty()) doc["tool"]["commit"] = tool.commit;
   doc["settings"] = SettingsJson(results.settings);
   std::vector<const SequenceScore*> all;
   for (const SequenceScore& s : results.sequences) all.push_back(&s);
@@ -406,6 +407,7 @@ std::string ResultsJson(const Results& results, const std::string& tool_version)
     o["subject"] = s.subject;
     o["task"] = s.task;
     o["avatar"] = src.avatar;
+    if (!src.avatar_hash.empty()) o["avatar_hash"] = src.avatar_hash;
     o["gt"] = src.gt;
     o["pred"] = src.pred;
     o["gt_hash"] = src.gt_hash;
@@ -414,6 +416,7 @@ std::string ResultsJson(const Results& results, const std::string& tool_version)
     o["gt_input"] = InputJson(src.gt_input);
     o["pred_input"] = InputJson(src.pred_input);
     o["frames"] = json::array({s.begin, s.end});
+    if (!src.command.empty()) o["command"] = src.command;
     o["metrics"] = MetricsJson(Summarize({&s}, results.settings.summary));
     seqs.push_back(o);
   }
@@ -421,7 +424,7 @@ std::string ResultsJson(const Results& results, const std::string& tool_version)
   return doc.dump(2) + "\n";
 }
 
-void WriteResults(const Results& results, const std::string& tool_version,
+void WriteResults(const Results& results, const ToolInfo& tool,
                   const std::function<std::string(const std::string&)>& path_of) {
   std::set<std::string> ids;
   for (const SequenceScore& s : results.sequences) {
@@ -429,7 +432,7 @@ void WriteResults(const Results& results, const std::string& tool_version,
       throw InternalError("WriteResults: sequence id '" + s.id + "' twice (merge shards first)");
     WriteSequenceArrays(s, results.settings.summary.regions.size(), path_of);
   }
-  WriteFileAtomic(path_of("results.json"), ResultsJson(results, tool_version));
+  WriteFileAtomic(path_of("results.json"), ResultsJson(results, tool));
 }
 
 Results ReadResults(const std::string& results_json) {
@@ -464,6 +467,8 @@ Results ReadResults(const std::string& results_json) {
     s.subject = r.String(o, "subject", w);
     s.task = r.String(o, "task", w);
     src.avatar = r.String(o, "avatar", w);
+    if (o.contains("avatar_hash")) src.avatar_hash = r.String(o, "avatar_hash", w);
+    if (o.contains("command")) src.command = r.String(o, "command", w);
     src.gt = r.String(o, "gt", w);
     src.pred = r.String(o, "pred", w);
     src.gt_hash = r.String(o, "gt_hash", w);
@@ -511,7 +516,7 @@ Results MergeResults(const std::vector<Results>& parts) {
       if (it == sources.end()) {
         sources[r.sequences[i].id] = src;
       } else if (it->second.gt_hash != src.gt_hash || it->second.pred_hash != src.pred_hash ||
-                 it->second.avatar != src.avatar) {
+                 it->second.avatar != src.avatar || it->second.avatar_hash != src.avatar_hash) {
         throw InputError("merge: part " + std::to_string(p + 1) + ": sequence '" +
                          r.sequences[i].id +
                          "': shards come from different GT/prediction files or avatars");

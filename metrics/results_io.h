@@ -92,6 +92,20 @@ struct SequenceSource {
   std::string pred_hash;
   long total_frames = 0;  // GT frames at the scoring rate (the range scored is in the score)
   SequenceInput gt_input, pred_input;
+  // Provenance (empty = not recorded, files written before it was). The
+  // avatar's content hash (every file of its folder, the scheme, the anchors
+  // sidecar, a template's descriptor: pipeline/scoring/score_session.cpp
+  // AvatarHash), and the `score` command that reproduces this sequence's
+  // scores: the flags that change results, without --frames (see "frames"),
+  // --out, --cache and --threads.
+  std::string avatar_hash;
+  std::string command;
+};
+
+// The program that wrote a results file: "tool": {"name", "version", "commit"}.
+struct ToolInfo {
+  std::string version;
+  std::string commit;  // git commit of the build; "" = not recorded
 };
 
 struct Results {
@@ -107,11 +121,11 @@ struct Results {
 // results.json exists is complete). JSON: model, tool version, settings, the
 // pooled metrics, groups by task and by subject, per-sequence metrics, each
 // metric as {value, unit, better[, ci95]}. Throws ae::Error(kIo).
-void WriteResults(const Results& results, const std::string& tool_version,
+void WriteResults(const Results& results, const ToolInfo& tool,
                   const std::function<std::string(const std::string&)>& path_of);
 
 // The JSON document alone (for printing and tests).
-std::string ResultsJson(const Results& results, const std::string& tool_version);
+std::string ResultsJson(const Results& results, const ToolInfo& tool);
 
 // Reads results.json and the arrays beside it. Every field is checked: a
 // wrong schema, version, shape or missing file is an ae::Error(kInput or
@@ -121,7 +135,7 @@ Results ReadResults(const std::string& results_json);
 // Merges results of one model: shards of a sequence are concatenated
 // (MergeAll), different sequences are pooled. Settings must agree (the error
 // names the field and both values; region lists first), and so must the
-// sources of shards.
+// sources of shards (files, hashes, avatar content).
 Results MergeResults(const std::vector<Results>& parts);
 
 }  // namespace ae

@@ -10,7 +10,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools libopenexr-dev
   libopencv-dev libopencv-contrib-dev opencv-data
   libceres-dev libeigen3-dev
-  libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libtinygltf-dev nlohmann-json3-dev libstb-dev libxml2-dev
   libglm-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   espeak-ng libespeak-ng-dev

@@ -29,7 +29,8 @@ MergeJobResult RunMergeJob(const MergeJobOptions& o) {
                        ": results of different region lists do not merge");
   const Results merged = MergeResults(parts);
   StagedOutput staged(o.out);
-  WriteResults(merged, kToolVersion, [&](const std::string& name) { return staged.Path(name); });
+  WriteResults(merged, {kToolVersion, ToolCommit()},
+               [&](const std::string& name) { return staged.Path(name); });
   staged.Commit();
   MergeJobResult r;
   r.sequences = static_cast<int>(merged.sequences.size());

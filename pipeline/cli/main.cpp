@@ -23,7 +23,7 @@
 #include "pipeline/jobs/landmarks_job.h"
 #include "pipeline/jobs/render_job.h"
 #include "pipeline/jobs/train_landmarks_job.h"
-#include "pipeline/reports/check_job.h"
+#include "pipeline/reports/check/check_job.h"
 #include "pipeline/reports/compare_images_job.h"
 #include "pipeline/reports/compare_job.h"
 #include "pipeline/reports/contact_sheet.h"
@@ -461,11 +461,34 @@ int main(int argc, char** argv) {
   ae::CheckOptions check;
   CLI::App* check_cmd = app.add_subcommand(
       "check", "Compare results.json against a baseline: exit 0 same, 1 regressed, 2 trouble");
-  check_cmd->add_option("--baseline", check.baseline, "Baseline results.json")->required();
-  check_cmd->add_option("--results", check.results, "New results.json")->required();
+  check_cmd
+      ->add_option("--baseline", check.baseline,
+                   "Baseline results.json, or a folder of <model>.json")
+      ->required();
+  check_cmd
+      ->add_option("--results", check.results,
+                   "New results.json, or a folder of <model>/results.json (or <model>.json)")
+      ->required();
   check_cmd->add_option("--tolerances", check.tolerances,
                         "Tolerances JSON (default: abs 0, rel 0, up to float noise)");
   check_cmd->add_option("--junit", check.junit, "Also write a JUnit XML report here");
+  check_cmd->add_option("--markdown", check.markdown,
+                        "Also write a Markdown summary here (pull-request comment, job summary)");
+  check_cmd->add_option("--json", check.json, "Also write the verdict as JSON here");
+  {
+    std::string names;
+    for (const auto& [name, what] : ae::ComparabilityCategories())
+      names += (names.empty() ? "" : "; ") + name + ": " + what;
+    check_cmd
+        ->add_option("--allow", check.allow,
+                     "Let these differ between baseline and results and compare anyway "
+                     "(comma-separated, repeatable): " +
+                         names)
+        ->delimiter(',');
+  }
+  check_cmd->add_flag("--changes", check.changes_only,
+                      "Only list what differs in test data, instrument and provenance "
+                      "(commands included), exit 0: what a new baseline changes");
 
   ae::CompareImagesOptions cmp;
   CLI::App* cmp_cmd = app.add_subcommand(
@@ -701,11 +724,21 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "planned %d models x %d sequences (%d shards) in %s\n", r.models,
                    r.sequences, r.shards, plan.out.c_str());
     } else if (*check_cmd) {
-      const ae::CheckResult r = ae::RunCheck(check);
+      const ae::CheckRun r = ae::RunCheck(check);
       std::cout << r.report;
-      if (!r.incomparable.empty()) {
-        std::fprintf(stderr, "avatar-eval: error: %s and %s: %s\n", check.baseline.c_str(),
-                     check.results.c_str(), r.incomparable.c_str());
+      if (check.changes_only) return ae::kExitOk;
+      if (r.incomparable) {
+        std::string what;
+        for (const ae::ModelCheck& m : r.models)
+          if (!m.result.incomparable.empty())
+            what += (what.empty() ? "" : "; ") + (r.models.size() > 1 ? m.model + ": " : "") +
+                    m.result.incomparable;
+        if (!r.model_differences.empty())
+          what += (what.empty() ? "" : "; ") + ae::SummarizeCategories(r.model_differences);
+        std::fprintf(stderr,
+                     "avatar-eval: error: %s and %s are not the same evaluation: %s "
+                     "(see the table; --allow to compare anyway)\n",
+                     check.baseline.c_str(), check.results.c_str(), what.c_str());
         return ae::kExitCheckTrouble;
       }
       return r.regression ? ae::kExitRegression : ae::kExitOk;

@@ -111,7 +111,7 @@ class Scorer {
     }
     py::dict d;
     d["metrics"] = MetricsDict(r.pooled);
-    d["results_json"] = ResultsJson(r.results, kToolVersion);
+    d["results_json"] = ResultsJson(r.results, {kToolVersion, ToolCommit()});
     d["frames"] = r.frames;
     d["seconds"] = r.seconds;
     d["warnings"] = r.warnings;

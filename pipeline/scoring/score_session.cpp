@@ -37,6 +37,7 @@
 #include "pipeline/jobs/landmarks_job.h"
 #include "pipeline/scoring/frame_landmarks.h"
 #include "pipeline/scoring/model_provenance.h"
+#include "pipeline/scoring/score_command.h"
 
 namespace ae {
 namespace {
@@ -637,6 +638,8 @@ ScoreJobResult ScoreSession::Score(const ScoreJobOptions& o) {
   src.total_frames = s.total_frames;
   src.gt_input = s.gt_input;
   src.pred_input = s.pred_input;
+  src.avatar_hash = a.avatar_hash;
+  src.command = ScoreCommand(o);
 
   Results& r = result.results;
   r.model = o.model_name.empty() ? Stem(o.pred) : o.model_name;
@@ -669,7 +672,8 @@ ScoreJobResult ScoreSession::Score(const ScoreJobOptions& o) {
 
   if (!o.out.empty()) {
     StagedOutput staged(o.out);
-    WriteResults(r, kToolVersion, [&](const std::string& name) { return staged.Path(name); });
+    WriteResults(r, {kToolVersion, ToolCommit()},
+                 [&](const std::string& name) { return staged.Path(name); });
     staged.Commit();
   }
   return result;

@@ -75,7 +75,7 @@ Results Make(const std::vector<std::string>& regions, long begin = 0, long end =
 }
 
 std::string Write(const Results& r, const std::string& dir) {
-  WriteResults(r, "test", [&](const std::string& name) { return dir + "/" + name; });
+  WriteResults(r, {"test", ""}, [&](const std::string& name) { return dir + "/" + name; });
   return dir + "/results.json";
 }
 

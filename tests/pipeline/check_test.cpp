@@ -1,6 +1,6 @@
 // `avatar-eval check`: parsing, tolerance patterns, per-metric decisions,
 // the report, JUnit XML, and the exit codes of the binary.
-#include "pipeline/reports/check_job.h"
+#include "pipeline/reports/check/check_job.h"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "decoder/error.h"
-#include "pipeline/reports/junit.h"
+#include "pipeline/reports/check/junit.h"
 #include "tests/pipeline/cli_run.h"
 #include "tests/test_dirs.h"
 
@@ -371,7 +371,9 @@ TEST(CheckCompare, MissingMetricsFailAndAddedOnesAreInfo) {
   now["sequences"].erase(1);  // kenji_free gone
   now["sequences"].push_back(
       {{"id", "lukas_free"}, {"metrics", {{"mouth.mse_px2", Metric(9.0, "px^2", "lower")}}}});
-  const CheckResult r = Compare(BaseResults(), now);
+  // Other sequences are other test data: judged only when allowed.
+  EXPECT_EQ(Compare(BaseResults(), now).incomparable, "differs in sequences (2 sequences)");
+  const CheckResult r = CompareMetricsFiles(Parse(BaseResults()), Parse(now), {}, {"sequences"});
   EXPECT_TRUE(r.regression);
   EXPECT_EQ(StatusOf(r, "mouth.rmse_px"), MetricStatus::kMissing);
   EXPECT_EQ(StatusOf(r, "lip_closure.f1"), MetricStatus::kMissing);  // null counts as missing
@@ -517,10 +519,18 @@ struct XmlCheck {
   }
 };
 
-TEST(CheckJUnit, EscapesMarkup) {
-  EXPECT_EQ(XmlEscape("a<b&c\"d'e>f"), "a&lt;b&amp;c&quot;d&apos;e&gt;f");
-  EXPECT_EQ(XmlEscape("x\ny\tz\x01"), "x&#10;y&#9;z?");
-  EXPECT_EQ(XmlEscape("caf\xc3\xa9"), "caf\xc3\xa9");  // UTF-8 passes through
+TEST(CheckJUnit, TextXmlCannotCarryIsReplaced) {
+  EXPECT_EQ(XmlSafeText("a<b&c\"d'e>f"), "a<b&c\"d'e>f");  // markup: libxml2 escapes it
+  EXPECT_EQ(XmlSafeText("x\ny\tz\x01\x7f"), "x\ny\tz??");
+  EXPECT_EQ(XmlSafeText("caf\xc3\xa9 \xe2\x82\xac"), "caf\xc3\xa9 \xe2\x82\xac");  // UTF-8 passes
+  EXPECT_EQ(XmlSafeText("a\xff\xc3"), "a??");  // not UTF-8 (a stray byte, a cut sequence)
+  JUnitSuite s;
+  s.name = "n\x01<&>\"";
+  s.cases.push_back({"c", "line\nbreak\ttab", true, "t", "m\nsg", "text <&>", ""});
+  const std::string xml = JUnitXml(s);
+  EXPECT_NE(xml.find("name=\"n?&lt;&amp;&gt;&quot;\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find("name=\"line&#10;break&#9;tab\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find(">text &lt;&amp;&gt;</failure>"), std::string::npos) << xml;
 }
 
 TEST(CheckJUnit, OneTestcasePerComparedMetricWithFailuresAndNotes) {
@@ -575,7 +585,7 @@ TEST(CheckJUnit, RunCheckWritesTheFileAtomically) {
   o.baseline = base;
   o.results = Write(dir, "new.json", now.dump(2));
   o.junit = dir + "/report.xml";
-  const CheckResult r = RunCheck(o);
+  const CheckRun r = RunCheck(o);
   EXPECT_TRUE(r.regression);
   const std::string xml = ReadAll(o.junit);
   XmlCheck check;
@@ -646,16 +656,28 @@ TEST(CheckRegions, SameRegionsCompareAsAlways) {
   EXPECT_TRUE(r.regression);
 }
 
-TEST(CheckRegions, ARegionInOnlyOneFileIsReportedAndItsMetricsAreNotCompared) {
-  // The paper's regions against brow_l, brow_r, nose: nose and all compare.
+TEST(CheckRegions, ARegionInOnlyOneFileIsIncomparableUnlessTheSchemeMayDiffer) {
+  // The paper's regions against brow_l, brow_r, nose.
   Json base = BaseResults();
   base["pooled"]["metrics"]["nose.mse_px2"] = Metric(3.0, "px^2", "lower");
   Json now = CustomRegionResults();
   now["pooled"]["metrics"]["nose.mse_px2"]["value"] = 3.5;
-  const CheckResult r = Compare(base, now);
-  EXPECT_EQ(r.incomparable,
-            "regions only in the baseline: eyebrows, eyes, mouth, jaw; only in the results: "
-            "brow_l, brow_r (metrics of the regions in both compared)");
+  CheckResult r = Compare(base, now);
+  EXPECT_EQ(r.incomparable, "differs in scheme");
+  ASSERT_EQ(r.differences.size(), 1u);
+  EXPECT_EQ(r.differences[0].field, "settings.regions");
+  EXPECT_EQ(r.differences[0].baseline, "[\"eyebrows\",\"eyes\",\"nose\",\"mouth\",\"jaw\"]");
+  EXPECT_EQ(r.differences[0].results, "[\"brow_l\",\"brow_r\",\"nose\"]");
+  EXPECT_TRUE(r.metrics.empty());  // nothing judged
+  EXPECT_FALSE(r.regression);
+  std::string xml = JUnitXml(CheckJUnitSuite(r));
+  EXPECT_NE(xml.find("<testcase classname=\"comparability\" name=\"scheme/settings.regions\">"),
+            std::string::npos)
+      << xml;
+
+  // Allowed: nose and all compare; the regions of one file are not compared.
+  r = CompareMetricsFiles(Parse(base), Parse(now), {}, {"scheme"});
+  EXPECT_EQ(r.incomparable, "");
   EXPECT_EQ(StatusOf(r, "nose.mse_px2"), MetricStatus::kRegressed);
   EXPECT_EQ(StatusOf(r, "all.mean_dist_px"), MetricStatus::kUnchanged);
   EXPECT_EQ(StatusOf(r, "amara_descriptive/lip_closure.f1"), MetricStatus::kUnchanged);
@@ -666,17 +688,11 @@ TEST(CheckRegions, ARegionInOnlyOneFileIsReportedAndItsMetricsAreNotCompared) {
   EXPECT_EQ(r.missing, 0);
   EXPECT_EQ(r.added, 0);
   const std::string report = FormatCheckReport(r, "base.json", "new.json");
-  EXPECT_NE(report.find("check: regions only in the baseline: eyebrows, eyes, mouth, jaw; only "
-                        "in the results: brow_l, brow_r"),
+  EXPECT_NE(report.find("ALLOWED DIFFERENCES (--allow scheme): baseline and results differ in "
+                        "scheme:"),
             std::string::npos)
       << report;
-  EXPECT_NE(report.find("check: INCOMPARABLE: 1 regressed"), std::string::npos) << report;
-  const std::string xml = JUnitXml(CheckJUnitSuite(r));
-  EXPECT_NE(xml.find("<testcase classname=\"pooled\" name=\"regions\">"), std::string::npos) << xml;
-  EXPECT_NE(xml.find("<failure type=\"incomparable\" message=\"regions only in the baseline: "
-                     "eyebrows"),
-            std::string::npos)
-      << xml;
+  EXPECT_NE(report.find("check: REGRESSED: 1 regressed"), std::string::npos) << report;
 }
 
 // --- the binary ----------------------------------------------------------
@@ -731,17 +747,20 @@ TEST(CheckCli, ExitCodesFollowDiff) {
   EXPECT_EQ(test::RunCli("check --baseline " + base).code, 2);  // --results missing
   EXPECT_EQ(test::RunCli("check --help").code, 0);
 
-  // Other regions: the common ones are compared and reported, the exit is
-  // that of inputs that cannot be compared.
+  // Other regions: not the same evaluation (exit 2), unless allowed.
   const std::string custom = Write(dir, "custom.json", CustomRegionResults().dump(2));
   r = test::RunCli("check --baseline " + base + " --results " + custom + " --junit " + dir +
                    "/regions.xml");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(r.err, "avatar-eval: error: " + base + " and " + custom +
-                       ": regions only in the baseline: eyebrows, eyes, mouth, jaw; only in the "
-                       "results: brow_l, brow_r (metrics of the regions in both compared)\n");
+                       " are not the same evaluation: differs in scheme (see the table; --allow "
+                       "to compare anyway)\n");
   EXPECT_NE(r.out.find("check: INCOMPARABLE"), std::string::npos) << r.out;
-  EXPECT_NE(ReadAll(dir + "/regions.xml").find("name=\"regions\""), std::string::npos);
+  EXPECT_NE(ReadAll(dir + "/regions.xml").find("name=\"scheme/settings.regions\""),
+            std::string::npos);
+  r = test::RunCli("check --baseline " + base + " --results " + custom + " --allow scheme");
+  EXPECT_EQ(r.code, 0) << r.err;  // the regions both have (all) and the others are unchanged
+  EXPECT_NE(r.out.find("ALLOWED DIFFERENCES (--allow scheme)"), std::string::npos) << r.out;
   EXPECT_EQ(test::RunCli("check --baseline " + custom + " --results " + custom).code, 0);
 }
 

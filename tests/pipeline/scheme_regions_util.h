@@ -109,7 +109,7 @@ inline Results Synthetic(const std::vector<std::string>& regions, const std::str
 
 inline std::string WriteSynthetic(const Results& r, const std::string& dir) {
   fs::create_directories(dir);
-  WriteResults(r, "test", [&](const std::string& n) { return dir + "/" + n; });
+  WriteResults(r, {"test", ""}, [&](const std::string& n) { return dir + "/" + n; });
   return dir + "/results.json";
 }
 

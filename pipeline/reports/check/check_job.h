@@ -38,25 +38,48 @@
 // Regions: a file's regions are its "settings": {"regions": [...]} (the
 // landmark scheme's; absent = eyebrows, eyes, nose, mouth, jaw), plus "all".
 // Metrics of a region both files have are compared as above; the metrics of
-// a region only one file has ("R.mse_px2", ...) are not compared, and the
-// difference makes the check incomparable (CheckResult::incomparable; the CLI
-// exits 2, like for other inputs that cannot be compared).
+// a region only one file has ("R.mse_px2", ...) are not compared.
+//
+// Comparability (check/comparability.h): before any metric is judged, the two
+// files must describe the same evaluation: the same sequences, frame windows,
+// GT and avatar content, detector, landmark model, scheme (regions included),
+// render settings, rate, bootstrap and scoring settings. Any difference makes
+// the check incomparable (CheckResult::incomparable; the CLI exits 2 with a
+// table of what differs) unless its category is allowed (--allow), in which
+// case the report states the allowed differences at the top. Provenance
+// changes (tool version, commit, Embree kernel set) are listed, never refuse.
+//
+// Folders: --baseline DIR holds one <model>.json per model (files of another
+// schema, e.g. tolerances.json, are skipped); --results DIR holds
+// <model>/results.json (the layout of Makefile.eval's models/) or
+// <model>.json. Every baseline model must have results (else category
+// "models"); results without a baseline are listed and not judged.
 #pragma once
 
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "pipeline/reports/junit.h"
+#include "pipeline/reports/check/comparability.h"
+#include "pipeline/reports/check/junit.h"
 
 namespace ae {
 
 struct CheckOptions {
-  std::string baseline;    // results.json of the reference run
-  std::string results;     // results.json of the run under test
+  std::string baseline;    // results.json of the reference run, or a folder (see above)
+  std::string results;     // results.json of the run under test, or a folder
   std::string tolerances;  // optional tolerances.json
   std::string junit;       // optional JUnit XML output path
+  std::string markdown;    // optional Markdown summary (a pull-request comment, a job summary)
+  std::string json;        // optional machine-readable verdict (schema avatar-eval/check-verdict)
+  // Comparability categories that may differ (ComparabilityCategories()).
+  std::vector<std::string> allow;
+  // Only list the differences in test data, instrument and provenance
+  // (commands included) per model, judge nothing: `make baseline` prints
+  // what a new baseline changes.
+  bool changes_only = false;
 
   // Empty when valid, else one line naming the flag, value and constraint.
   std::string Validate() const;
@@ -81,6 +104,7 @@ struct MetricsFile {
   std::string model;
   std::vector<std::string> regions;  // settings.regions (without "all"); absent = the paper's five
   std::vector<FileMetric> metrics;   // pooled, then groups, then sequences
+  EvaluationFacts facts;             // what the file says it evaluated
 };
 
 // Parses a results document; `path` names it in errors. Throws
@@ -137,9 +161,13 @@ struct MetricComparison {
 
 struct CheckResult {
   std::string baseline_model, results_model;
-  // Non-empty when the files have different regions: which are only in one
-  // of them, e.g. "regions only in the baseline: eyebrows; only in the
-  // results: brow_l, brow_r".
+  // Every comparability fact that differs (allowed ones flagged), and the
+  // provenance that changed.
+  std::vector<FactDifference> differences;
+  std::vector<FactDifference> provenance;
+  // Non-empty when a difference is not allowed: "differs in frames (9
+  // sequences), gt-hash (9 sequences)". Metrics are then not judged
+  // (regression stays false).
   std::string incomparable;
   std::vector<MetricComparison> metrics;  // baseline order, then added ones
   int unchanged = 0, improved = 0, regressed = 0, within_noise = 0, missing = 0, added = 0,
@@ -151,19 +179,45 @@ struct CheckResult {
 // Compares; the unit and direction of a metric must agree between the files
 // (ae::Error(kInput) otherwise). Fills everything but `report`.
 CheckResult CompareMetricsFiles(const MetricsFile& baseline, const MetricsFile& results,
-                                const ToleranceSet& tolerances);
+                                const ToleranceSet& tolerances,
+                                const std::set<std::string>& allow = {});
 
 // The human-readable table of what moved (unchanged metrics only counted) and
 // a last summary line "check: PASS|REGRESSED|INCOMPARABLE: ...".
 std::string FormatCheckReport(const CheckResult& result, const std::string& baseline_path,
                               const std::string& results_path);
 
-// One testcase per compared (baseline) metric; with different regions also a
-// failing "regions" testcase.
-JUnitSuite CheckJUnitSuite(const CheckResult& result);
+// One testcase per compared (baseline) metric; when incomparable, instead one
+// failing testcase per difference (classname "comparability"). `name` names
+// the suite ("avatar-eval check" when empty).
+JUnitSuite CheckJUnitSuite(const CheckResult& result, const std::string& name = "");
 
-// Reads the files, compares, fills `report`, writes --junit if asked. Throws
-// ae::Error for bad options or input (the CLI maps all of them to exit 2).
-CheckResult RunCheck(const CheckOptions& options);
+// One model of a check: a file pair, or a model of two folders.
+struct ModelCheck {
+  std::string model;  // the model name (folder checks: the file's stem)
+  std::string baseline_path, results_path;
+  CheckResult result;
+};
+
+struct CheckRun {
+  std::string baseline, results;     // as given
+  std::vector<std::string> allowed;  // --allow, sorted
+  std::vector<ModelCheck> models;    // baseline order (folder checks: by name)
+  // Folder checks: models of the baseline without results (category
+  // "models"), and models with results but no baseline (not judged).
+  std::vector<FactDifference> model_differences;
+  std::vector<std::string> unjudged;
+  bool incomparable = false;  // an unallowed difference anywhere -> exit 2
+  bool regression = false;    // otherwise, any failing metric -> exit 1
+  std::string report;         // the text report of every model + one last summary line
+};
+
+// "pass", "regressed" or "incomparable".
+const char* VerdictName(const CheckRun& run);
+
+// Reads the files or folders, compares, fills `report`, writes --junit,
+// --markdown and --json if asked (each atomically). Throws ae::Error for bad
+// options or input (the CLI maps all of them to exit 2).
+CheckRun RunCheck(const CheckOptions& options);
 
 }  // namespace ae

@@ -1,10 +1,11 @@
-#include "pipeline/reports/check_job.h"
+#include "pipeline/reports/check/check_job.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -12,13 +13,16 @@
 #include <sstream>
 #include <tuple>
 
+#include "decoder/atomic_file.h"
 #include "decoder/error.h"
 #include "metrics/frame_record.h"
+#include "pipeline/reports/check/verdict.h"
 
 namespace ae {
 namespace {
 
 using Json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
 
 constexpr const char* kResultsSchema = "avatar-eval/results";
 constexpr const char* kTolerancesSchema = "avatar-eval/tolerances";
@@ -199,9 +203,12 @@ int Rank(MetricStatus s) {
 std::string CheckOptions::Validate() const {
   if (baseline.empty()) return "--baseline: required";
   if (results.empty()) return "--results: required";
-  if (!junit.empty() && (junit == baseline || junit == results))
-    return "--junit = " + junit + ": must not be one of the input files";
-  return "";
+  for (const auto& [flag, out] : {std::pair<const char*, const std::string*>{"--junit", &junit},
+                                  {"--markdown", &markdown},
+                                  {"--json", &json}})
+    if (!out->empty() && (*out == baseline || *out == results))
+      return std::string(flag) + " = " + *out + ": must not be one of the input files";
+  return AllowProblem(allow);
 }
 
 std::string FileMetric::FullName() const { return scope.empty() ? name : scope + "/" + name; }
@@ -233,6 +240,7 @@ MetricsFile ParseMetricsFile(const std::string& text, const std::string& path) {
   CheckHeader(root, path, kResultsSchema);
   MetricsFile file;
   file.path = path;
+  file.facts = ParseEvaluationFacts(text, path);
   if (root.contains("model")) {
     if (!root["model"].is_string())
       Bad(path, "\"model\" = " + Show(root["model"]), "must be a string");
@@ -369,7 +377,8 @@ ToleranceSet ReadTolerances(const std::string& path) {
 }
 
 CheckResult CompareMetricsFiles(const MetricsFile& baseline, const MetricsFile& results,
-                                const ToleranceSet& tolerances) {
+                                const ToleranceSet& tolerances,
+                                const std::set<std::string>& allow) {
   CheckResult out;
   out.baseline_model = baseline.model;
   out.results_model = results.model;
@@ -382,15 +391,15 @@ CheckResult CompareMetricsFiles(const MetricsFile& baseline, const MetricsFile& 
   };
   const std::vector<std::string> only_base = only(baseline.regions, results.regions);
   const std::vector<std::string> only_new = only(results.regions, baseline.regions);
-  const auto names = [](const std::vector<std::string>& list) {
-    std::string s;
-    for (const std::string& r : list) s += (s.empty() ? "" : ", ") + r;
-    return s.empty() ? std::string("none") : s;
-  };
-  if (!only_base.empty() || !only_new.empty())
-    out.incomparable = "regions only in the baseline: " + names(only_base) +
-                       "; only in the results: " + names(only_new) +
-                       " (metrics of the regions in both compared)";
+  out.differences = CompareFacts(baseline.facts, results.facts, allow);
+  out.provenance = ProvenanceChanges(baseline.facts, results.facts, false);
+  std::vector<FactDifference> refused;
+  for (const FactDifference& d : out.differences)
+    if (!d.allowed) refused.push_back(d);
+  if (!refused.empty()) {
+    out.incomparable = "differs in " + SummarizeCategories(refused);
+    return out;  // nothing is judged
+  }
   const auto skipped = [&](const FileMetric& m) {
     const std::string region = m.name.substr(0, m.name.find('.'));
     for (const auto* list : {&only_base, &only_new})
@@ -511,6 +520,24 @@ std::string FormatCheckReport(const CheckResult& r, const std::string& baseline_
   };
   os << "baseline: " << baseline_path << model(r.baseline_model) << "\n";
   os << "results:  " << results_path << model(r.results_model) << "\n";
+  if (!r.incomparable.empty()) {
+    os << "not the same evaluation; no metric was judged:\n"
+       << FormatFactTable(r.differences, true)
+       << "pass --allow CATEGORY for a difference that is intended, or remake the baseline\n"
+       << "check: INCOMPARABLE: " << r.incomparable << "\n";
+    return os.str();
+  }
+  if (!r.differences.empty()) {
+    std::set<std::string> categories;
+    for (const FactDifference& d : r.differences) categories.insert(d.category);
+    std::string names;
+    for (const std::string& c : categories) names += (names.empty() ? "" : ",") + c;
+    os << "ALLOWED DIFFERENCES (--allow " << names << "): baseline and results differ in "
+       << SummarizeCategories(r.differences) << ":\n"
+       << FormatFactTable(r.differences, false);
+  }
+  if (!r.provenance.empty())
+    os << "provenance changed (not compared):\n" << FormatFactTable(r.provenance, false);
 
   std::vector<const MetricComparison*> moved;
   for (const MetricComparison& c : r.metrics)
@@ -545,29 +572,30 @@ std::string FormatCheckReport(const CheckResult& r, const std::string& baseline_
   }
   const int compared = static_cast<int>(r.metrics.size()) - r.added;
   os << r.unchanged << " of " << compared << " compared metrics unchanged\n";
-  if (!r.incomparable.empty()) os << "check: " << r.incomparable << "\n";
-  os << "check: "
-     << (!r.incomparable.empty() ? "INCOMPARABLE"
-         : r.regression          ? "REGRESSED"
-                                 : "PASS")
-     << ": " << r.regressed << " regressed, " << r.missing << " missing, " << r.within_noise
-     << " within noise, " << r.improved << " improved, " << r.changed
-     << " changed (informational), " << r.added << " added, " << r.unchanged << " unchanged\n";
+  os << "check: " << (r.regression ? "REGRESSED" : "PASS") << ": " << r.regressed << " regressed, "
+     << r.missing << " missing, " << r.within_noise << " within noise, " << r.improved
+     << " improved, " << r.changed << " changed (informational), " << r.added << " added, "
+     << r.unchanged << " unchanged" << (r.differences.empty() ? "" : " (with allowed differences)")
+     << "\n";
   return os.str();
 }
 
-JUnitSuite CheckJUnitSuite(const CheckResult& result) {
+JUnitSuite CheckJUnitSuite(const CheckResult& result, const std::string& name) {
   JUnitSuite suite;
-  suite.name = "avatar-eval check";
+  suite.name = name.empty() ? "avatar-eval check" : name;
   if (!result.incomparable.empty()) {
-    JUnitCase t;
-    t.classname = "pooled";
-    t.name = "regions";
-    t.failed = true;
-    t.failure_type = "incomparable";
-    t.failure_message = result.incomparable;
-    t.failure_text = "regions: " + result.incomparable + "\n";
-    suite.cases.push_back(std::move(t));
+    for (const FactDifference& d : result.differences) {
+      if (d.allowed) continue;
+      JUnitCase t;
+      t.classname = "comparability";
+      t.name = d.category + (d.where.empty() ? "" : "/" + d.where) + "/" + d.field;
+      t.failed = true;
+      t.failure_type = "incomparable";
+      t.failure_message = DescribeDifference(d);
+      t.failure_text = DescribeDifference(d) + " (--allow " + d.category + " if intended)\n";
+      suite.cases.push_back(std::move(t));
+    }
+    return suite;
   }
   for (const MetricComparison& c : result.metrics) {
     if (c.status == MetricStatus::kAdded) continue;  // not in the baseline: nothing to compare
@@ -587,16 +615,169 @@ JUnitSuite CheckJUnitSuite(const CheckResult& result) {
   return suite;
 }
 
-CheckResult RunCheck(const CheckOptions& options) {
+const char* VerdictName(const CheckRun& run) {
+  return run.incomparable ? "incomparable" : run.regression ? "regressed" : "pass";
+}
+
+namespace {
+
+// The model files of a folder: stem -> path. Baseline folders hold
+// <model>.json; results folders <model>/results.json or <model>.json. Files
+// of another schema (tolerances.json, a verdict) are skipped.
+std::map<std::string, std::string> ModelFiles(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path p = it->path();
+    std::string file;
+    if (it->is_directory() && fs::is_regular_file(p / "results.json")) {
+      file = (p / "results.json").string();
+    } else if (it->is_regular_file() && p.extension() == ".json") {
+      file = p.string();
+    } else {
+      continue;
+    }
+    const std::string text = ReadText(file, "results file");
+    Json head;
+    try {
+      head = Json::parse(text);
+    } catch (const Json::parse_error& e) {
+      throw InputError(file + ": not valid JSON: " + OneLine(e.what()));
+    }
+    if (!head.is_object() || !head.contains("schema") || head["schema"] != kResultsSchema) continue;
+    const std::string model = it->is_directory() ? p.filename().string() : p.stem().string();
+    if (out.count(model))
+      throw InputError(file + ": model '" + model + "' twice in " + dir + " (also " + out[model] +
+                       ")");
+    out[model] = file;
+  }
+  if (ec) throw IoError(dir + ": cannot list the folder: " + ec.message());
+  if (out.empty()) throw InputError(dir + ": no results files (schema avatar-eval/results) in it");
+  return out;
+}
+
+}  // namespace
+
+CheckRun RunCheck(const CheckOptions& options) {
   if (std::string problem = options.Validate(); !problem.empty()) throw UsageError(problem);
-  const MetricsFile baseline = ReadMetricsFile(options.baseline);
-  const MetricsFile results = ReadMetricsFile(options.results);
   const ToleranceSet tolerances =
       options.tolerances.empty() ? ToleranceSet{} : ReadTolerances(options.tolerances);
-  CheckResult r = CompareMetricsFiles(baseline, results, tolerances);
-  r.report = FormatCheckReport(r, options.baseline, options.results);
-  if (!options.junit.empty()) WriteJUnit(options.junit, CheckJUnitSuite(r));
-  return r;
+  const std::set<std::string> allow(options.allow.begin(), options.allow.end());
+  CheckRun run;
+  run.baseline = options.baseline;
+  run.results = options.results;
+  run.allowed.assign(allow.begin(), allow.end());
+
+  const bool base_dir = fs::is_directory(options.baseline);
+  const bool new_dir = fs::is_directory(options.results);
+  if (base_dir != new_dir)
+    throw UsageError(std::string(base_dir ? "--baseline" : "--results") + " = " +
+                     (base_dir ? options.baseline : options.results) + " is a folder but " +
+                     (base_dir ? "--results" : "--baseline") + " = " +
+                     (base_dir ? options.results : options.baseline) +
+                     " is not: pass two files or two folders");
+  std::vector<std::pair<std::string, std::pair<std::string, std::string>>> pairs;
+  if (!base_dir) {
+    pairs.push_back({"", {options.baseline, options.results}});
+  } else {
+    const auto base = ModelFiles(options.baseline), now = ModelFiles(options.results);
+    for (const auto& [model, path] : base) {
+      const auto it = now.find(model);
+      if (it != now.end()) {
+        pairs.push_back({model, {path, it->second}});
+      } else {
+        run.model_differences.push_back(
+            {"models", model, "results", path, "(absent)", allow.count("models") > 0});
+      }
+    }
+    for (const auto& [model, path] : now)
+      if (!base.count(model)) run.unjudged.push_back(model);
+  }
+  std::string report;
+  for (const auto& [model, files] : pairs) {
+    ModelCheck m;
+    m.baseline_path = files.first;
+    m.results_path = files.second;
+    const MetricsFile b = ReadMetricsFile(files.first);
+    const MetricsFile n = ReadMetricsFile(files.second);
+    m.result = CompareMetricsFiles(b, n, tolerances, allow);
+    m.model = model.empty() ? (n.model.empty() ? b.model : n.model) : model;
+    if (options.changes_only) {
+      const std::vector<FactDifference> prov = ProvenanceChanges(b.facts, n.facts, true);
+      std::vector<FactDifference> all = CompareFacts(b.facts, n.facts, {});
+      all.insert(all.end(), prov.begin(), prov.end());
+      report += m.model + ": " +
+                (all.empty() ? std::string("same test data, instrument and provenance\n")
+                             : SummarizeCategories(all) + "\n" + FormatFactTable(all, false));
+      run.models.push_back(std::move(m));
+      continue;
+    }
+    m.result.report = FormatCheckReport(m.result, files.first, files.second);
+    run.incomparable = run.incomparable || !m.result.incomparable.empty();
+    run.regression = run.regression || m.result.regression;
+    if (base_dir) report += "== " + m.model + "\n";
+    report += m.result.report;
+    run.models.push_back(std::move(m));
+  }
+  if (options.changes_only) {
+    for (const FactDifference& d : run.model_differences)
+      report += d.where + ": only in " + options.baseline + "\n";
+    for (const std::string& m : run.unjudged)
+      report += m + ": new (only in " + options.results + ")\n";
+    run.report = report;
+    run.incomparable = run.regression = false;
+    return run;
+  }
+  for (const FactDifference& d : run.model_differences) run.incomparable |= !d.allowed;
+  if (run.incomparable) run.regression = false;
+  if (base_dir) {
+    if (!run.model_differences.empty())
+      report += "models of the baseline without results:\n" +
+                FormatFactTable(run.model_differences, true);
+    for (const std::string& m : run.unjudged)
+      report += "model " + m + ": results without a baseline, not judged\n";
+    int pass = 0, regressed = 0, incomparable = 0;
+    for (const ModelCheck& m : run.models)
+      (m.result.incomparable.empty() ? (m.result.regression ? regressed : pass) : incomparable)++;
+    report += std::string("check: ") +
+              (run.incomparable ? "INCOMPARABLE"
+               : run.regression ? "REGRESSED"
+                                : "PASS") +
+              ": " + std::to_string(run.models.size()) + " models: " + std::to_string(pass) +
+              " pass, " + std::to_string(regressed) + " regressed, " +
+              std::to_string(incomparable) + " incomparable" +
+              (run.model_differences.empty()
+                   ? ""
+                   : ", " + std::to_string(run.model_differences.size()) + " without results") +
+              "\n";
+  }
+  run.report = report;
+
+  if (!options.junit.empty()) {
+    std::vector<JUnitSuite> suites;
+    for (const ModelCheck& m : run.models)
+      suites.push_back(CheckJUnitSuite(m.result, m.model.empty() ? "" : "check " + m.model));
+    if (!run.model_differences.empty()) {
+      JUnitSuite s;
+      s.name = "check models";
+      for (const FactDifference& d : run.model_differences) {
+        JUnitCase t;
+        t.classname = "comparability";
+        t.name = "models/" + d.where;
+        t.failed = !d.allowed;
+        t.failure_type = "incomparable";
+        t.failure_message = "model " + d.where + ": no results (baseline " + d.baseline + ")";
+        t.failure_text = t.failure_message + "\n";
+        if (!t.failed) t.system_out = t.failure_message + " (allowed)";
+        s.cases.push_back(std::move(t));
+      }
+      suites.push_back(std::move(s));
+    }
+    WriteJUnit(options.junit, suites);
+  }
+  if (!options.markdown.empty()) WriteFileAtomic(options.markdown, CheckMarkdown(run));
+  if (!options.json.empty()) WriteFileAtomic(options.json, CheckVerdictJson(run));
+  return run;
 }
 
 }  // namespace ae
