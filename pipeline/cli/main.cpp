@@ -734,7 +734,8 @@ int main(int argc, char** argv) {
             what += (what.empty() ? "" : "; ") + (r.models.size() > 1 ? m.model + ": " : "") +
                     m.result.incomparable;
         if (!r.model_differences.empty())
-          what += (what.empty() ? "" : "; ") + ae::SummarizeCategories(r.model_differences);
+          what += (what.empty() ? "" : "; ") + std::string("differs in ") +
+                  ae::SummarizeCategories(r.model_differences);
         std::fprintf(stderr,
                      "avatar-eval: error: %s and %s are not the same evaluation: %s "
                      "(see the table; --allow to compare anyway)\n",

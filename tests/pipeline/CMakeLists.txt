@@ -66,11 +66,13 @@ target_compile_definitions(neural_benchmark PRIVATE AE_SOURCE_DIR="${PROJECT_SOU
   AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}" AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 add_dependencies(neural_benchmark avatars landmark_model)
 
-# CI gate: the demo scored and checked against the committed baseline.
-add_test(NAME demo_baseline_test
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_baseline_test.sh ${PROJECT_SOURCE_DIR}
-          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/demo_baseline)
-set_tests_properties(demo_baseline_test PROPERTIES LABELS slow TIMEOUT 1800)
+# CI gate and the CI recipes (docs/ci/): the shell steps of the GitHub and
+# GitLab YAML files score the demo window and check it against the committed
+# baseline; a prediction degraded on purpose must fail, named first.
+add_test(NAME ci_recipe_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci_recipe_test.sh ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/ci_recipe)
+set_tests_properties(ci_recipe_test PROPERTIES LABELS slow TIMEOUT 1800)
 
 # The batch manifest and `avatar-eval plan` (small temp manifests, no renders).
 ae_add_test(NAME manifest_test SOURCES manifest_test.cpp LIBS ae_pipeline)
@@ -179,3 +181,11 @@ add_dependencies(neural_avatar_cli_test avatar-eval avatars demo_sequences landm
 ae_add_test(NAME decode_cli_test SOURCES decode_cli_test.cpp LIBS ae_decoder LABEL slow)
 target_compile_definitions(decode_cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(decode_cli_test avatar-eval avatars demo_sequences)
+
+# `check` comparability (issue 17): every category on the demo baseline,
+# folders, verdicts; real runs of another window/GT/avatar/model (slow).
+ae_add_test(NAME check_comparability_test SOURCES check_comparability_test.cpp
+  LIBS ae_pipeline nlohmann_json::nlohmann_json
+  SLOW_CASES "CheckRealRuns.*")
+target_compile_definitions(check_comparability_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
+add_dependencies(check_comparability_test avatar-eval avatars demo_sequences landmark_model)
