@@ -20,6 +20,7 @@ add_library(ae_pipeline
   reports/compare_job.cpp
   batch/manifest.cpp
   batch/batch_plan.cpp
+  batch/batch_progress.cpp
   jobs/anchor_job.cpp
   jobs/landmark_crops_job.cpp
 )

@@ -41,7 +41,7 @@ if [ ${#stale[@]} -gt 0 ]; then
   # shellcheck disable=SC2086
   array=$(sbatch --parsable --job-name=ae-score --array="$list" $sbatch_flags \
     --output="$dir/task-%a.log" \
-    --wrap="$(q1 "$cli") score --items $(q1 "$dir")/task-\$SLURM_ARRAY_TASK_ID.items.json --skip-fresh --newer-than $(q1 "$settings") $score_flags")
+    --wrap="$(q1 "$cli") score --items $(q1 "$dir")/task-\$SLURM_ARRAY_TASK_ID.items.json --skip-fresh --newer-than $(q1 "$settings") --batch-progress $(q1 "$dir/../batches") $score_flags")
   array=${array%%;*}
   dep="--dependency=afterok:$array --kill-on-invalid-dep=yes"
   echo "slurm: job array $array: ${#stale[@]} of $tasks GT shards to score (tasks $list)"

@@ -212,7 +212,8 @@ BatchPlanResult RunBatchPlan(const BatchPlanOptions& o) {
         // The first stale shard of an avatar scores all of its stale shards
         // in one process (score --items); the others then find theirs fresh.
         mk += dir + "/results.json: " + gt + " " + pred + " $(SETTINGS)\n";
-        mk += "\t$(CLI) score --items " + items + " --skip-fresh --newer-than $(SETTINGS)" +
+        mk += "\t$(CLI) score --items " + items +
+              " --skip-fresh --newer-than $(SETTINGS) --batch-progress $(EVAL)/batches" +
               timecode_flag + " $(SCORE_FLAGS)\n\n";
         model_shards[k].push_back(dir + "/results.json");
         ScoreItem item;

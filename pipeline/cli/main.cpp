@@ -408,6 +408,10 @@ int main(int argc, char** argv) {
                       "With --items --skip-fresh: print how many items are stale and exit");
   score_cmd->add_option("--newer-than", score_items.newer_than,
                         "With --items --skip-fresh: results must also be newer than this file");
+  score_cmd->add_option("--batch-progress", score_items.batch_progress,
+                        "With --items: show the progress of the whole batch whose items files "
+                        "are in this folder (shards done/total, frames/s, ETA; one line a "
+                        "minute when not on a terminal) instead of a line per item");
   score_cmd->get_option("--pred")->required(false);
 
   // table
@@ -678,12 +682,15 @@ int main(int argc, char** argv) {
             throw ae::UsageError(std::string("--items: ") + flag +
                                  " comes from the items file, not the command line");
         score_items.shared = score;
+        const bool batch = !score_items.batch_progress.empty();
         const ae::ScoreItemsResult r = ae::RunScoreItems(
-            score_items, [](int k, int n, const ae::ScoreItem& it, const ae::ScoreJobResult* res) {
-              if (res)
+            score_items,
+            [batch](int k, int n, const ae::ScoreItem& it, const ae::ScoreJobResult* res) {
+              if (res && !batch) {
                 std::fprintf(stderr, "[%d/%d] scored %s (%ld frames, %.1f frames/s)\n", k + 1, n,
                              it.out.c_str(), res->frames,
                              res->seconds > 0 ? res->frames / res->seconds : 0.0);
+              }
             });
         if (score_items.count_stale) {
           std::printf("%d\n", r.stale);
@@ -693,7 +700,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());
         // A run that found everything fresh (make's later shards of the
         // same items file) says nothing.
-        if (r.scored > 0)
+        if (r.scored > 0 && !batch)
           std::fprintf(stderr, "%s: %d items, %d scored (%ld frames), %d fresh, in %.1f s\n",
                        score_items.items.c_str(), r.items, r.scored, r.frames, r.fresh, r.seconds);
       } else if (score_gt_only) {

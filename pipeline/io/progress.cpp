@@ -13,10 +13,10 @@ bool Progress::ShouldShow() {
   return isatty(STDERR_FILENO) == 1;
 }
 
-Progress::Progress(std::string label, long total)
+Progress::Progress(std::string label, long total, bool allowed)
     : label_(std::move(label)),
       total_(total),
-      enabled_(ShouldShow()),
+      enabled_(allowed && ShouldShow()),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 

@@ -10,7 +10,8 @@ namespace ae {
 
 class Progress {
  public:
-  Progress(std::string label, long total);
+  // `allowed` = false keeps it silent whatever the terminal.
+  Progress(std::string label, long total, bool allowed = true);
   ~Progress();
   // Reports `done` of `total` frames; redraws at most ~10 times a second.
   void Update(long done);

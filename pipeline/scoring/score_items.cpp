@@ -7,7 +7,9 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -18,6 +20,8 @@
 
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
+#include "pipeline/batch/batch_progress.h"
+#include "pipeline/io/progress.h"
 #include "pipeline/io/sequence.h"
 #include "pipeline/scoring/score_session.h"
 
@@ -149,6 +153,8 @@ void WriteScoreItems(const std::string& path, const std::vector<ScoreItem>& item
 std::string ScoreItemsOptions::Validate() const {
   if (items.empty()) return "--items: required";
   if (count_stale && !skip_fresh) return "--count-stale: needs --skip-fresh";
+  if (!batch_progress.empty() && !fs::is_directory(batch_progress))
+    return "--batch-progress = " + batch_progress + ": not a folder";
   return "";
 }
 
@@ -165,10 +171,17 @@ ScoreItemsResult RunScoreItems(
   ScoreItemsResult result;
   result.items = static_cast<int>(items.size());
   std::map<std::string, std::unique_ptr<ScoreSession>> sessions;  // by avatar
+  std::unique_ptr<BatchProgress> batch;
+  if (!o.batch_progress.empty() && !o.count_stale) {
+    const char* start = std::getenv("AE_RUN_START");
+    batch = std::make_unique<BatchProgress>(o.batch_progress, start ? std::atol(start) : 0,
+                                            Progress::ShouldShow());
+  }
   std::set<std::string> warned;
   for (size_t k = 0; k < items.size(); ++k) {
     const ScoreItem& it = items[k];
     ScoreJobOptions s = o.shared;
+    if (batch) s.frame_progress = false;
     s.avatar = it.avatar;
     s.gt = it.gt;
     s.pred = it.pred;
@@ -199,6 +212,7 @@ ScoreItemsResult RunScoreItems(
       result.frames += r.frames;
       for (const std::string& w : r.warnings)
         if (warned.insert(w).second) result.warnings.push_back(w);
+      if (batch) batch->Report(std::time(nullptr));
       if (on_item) on_item(static_cast<int>(k), result.items, it, &r);
     } catch (const Error& e) {
       throw Error(e.kind(),

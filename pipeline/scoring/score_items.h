@@ -47,6 +47,11 @@ struct ScoreItemsOptions {
   // --count-stale: with skip_fresh, only count the items that would be
   // scored (ScoreItemsResult::scored stays 0; nothing is loaded or written).
   bool count_stale = false;
+  // --batch-progress FOLDER: after each scored item, the progress of the
+  // whole batch whose items files are in FOLDER (pipeline/batch/
+  // batch_progress.h; the run's start from $AE_RUN_START), and no per-frame
+  // progress line.
+  std::string batch_progress;
   std::string Validate() const;
 };
 

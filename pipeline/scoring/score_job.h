@@ -61,6 +61,9 @@ struct ScoreJobOptions {
   // runs, instead of tracing only the blocks it reads. Same landmarks, bit
   // for bit (the reference the on-demand path is tested against); slower.
   bool full_frames = false;
+  // The per-frame progress line on a terminal (io/progress.h); off in a
+  // batch, which shows its own (pipeline/batch/batch_progress.h).
+  bool frame_progress = true;
   RefineOptions refine_options;
 
   std::string model_name;   // label of the model; empty = the prediction file's stem

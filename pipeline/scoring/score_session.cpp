@@ -430,7 +430,7 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
   };
 
   const auto t0 = Clock::now();
-  Progress progress(score_pred ? "score" : "gt landmarks", n);
+  Progress progress(score_pred ? "score" : "gt landmarks", n, o.frame_progress);
   std::vector<std::thread> threads;
   for (int i = 1; i < workers; ++i) threads.emplace_back(work, std::ref(*pool[i]));
   if (progress.enabled()) {

@@ -1,5 +1,5 @@
 ae_add_test(NAME pipeline_unit_test
-  SOURCES frame_range_test.cpp staged_output_test.cpp sequence_test.cpp
+  SOURCES frame_range_test.cpp staged_output_test.cpp sequence_test.cpp batch_progress_test.cpp
   LIBS ae_pipeline)
 
 # End-to-end runs of the CLI binary: exit codes, messages, no partial output.

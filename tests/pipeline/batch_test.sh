@@ -118,6 +118,12 @@ for m in $MODELS; do
 done
 n=$(find A/shards -name results.json | wc -l)
 [ "$n" -eq $N_SHARDS ] || fail "(a) $n shard results under A/shards, expected $N_SHARDS"
+# Progress in a log: the batch's lines (the first, one a minute, the last),
+# no line per shard.
+grep -q "^batch: $N_SHARDS/$N_SHARDS shards (100%), .* frames/s), done$" a.log ||
+  fail "(a) a.log has no final batch progress line"
+! grep -q "] scored " a.log || fail "(a) a.log has a line per shard"
+progress_lines=$(grep -c "^batch: " a.log)
 # copy is the GT itself: mouth MSE 0 and lip-closure F1 1; a delay is not.
 csv_value() {  # model column
   awk -F, -v model="$1" -v col="$2" '
@@ -133,7 +139,7 @@ delay=$(csv_value delay_80ms mouth.mse_px2) || fail "(a) no mouth.mse_px2 for de
 awk -v v="$delay" 'BEGIN { exit !(v + 0 > 0) }' ||
   fail "(a) delay_80ms mouth.mse_px2 = $delay, expected > 0"
 say "(a) ok in $((SECONDS - t0)) s: comparison.md/.csv/.tex and models/{${MODELS// /,}}/table.md," \
-  "results.json; $N_SHARDS shard results; copy mouth MSE $mouth, F1 $f1; delay_80ms mouth MSE $delay"
+  "results.json; $N_SHARDS shard results, $progress_lines batch progress lines; copy mouth MSE $mouth, F1 $f1; delay_80ms mouth MSE $delay"
 
 # ---------------------------------------------------------------- (b)
 t0=$SECONDS
@@ -170,7 +176,7 @@ for _ in $(seq 50); do  # the killed scores go too (same process group)
 done
 ps -e -o pgid= | tr -d ' ' | grep -qx "$PGID" && fail "(b) processes of the killed run survived"
 PGID=
-scored_before=$(grep -c "] scored B/shards/" b1.log)
+scored_before=$(find B/shards -name results.json | wc -l)
 [ ! -e B/comparison.md ] || fail "(b) the run finished before it was killed: nothing to test"
 n_done=$(check_results_complete B) || exit 1
 partial=$(find B -name '.partial-*' | wc -l)
@@ -189,7 +195,7 @@ while IFS=' ' read -r path mtime; do
   now=$(find "B/shards/$path" -printf '%T@')
   [ "$now" = "$mtime" ] || fail "(b) B/shards/$path was complete before the kill but was rewritten"
 done < b_killed.txt
-n_redone=$(grep -c "] scored B/shards/" b2.log)
+n_redone=$(($(find B/shards -name results.json | wc -l) - $(grep -c '/results.json ' b_killed.txt)))
 # Same bytes: every results.json, array and table of A's models, shards and
 # comparison, and no file in B that A lacks.
 compared=$(compare_outputs A B) || exit 1

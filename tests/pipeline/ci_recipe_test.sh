@@ -37,6 +37,7 @@ unset AE_GITLAB_TOKEN CI_MERGE_REQUEST_IID
 
 for kind in github gitlab; do
   yml=$src/docs/ci/$([ $kind = github ] && echo github-actions.yml || echo gitlab-ci.yml)
+  mkdir -p "$out/$kind"
   python3 "$src/tests/pipeline/ci_recipe_steps.py" $kind "$yml" "$out/$kind" > "$out/$kind/steps.txt" ||
     fail "$yml: cannot read its steps"
   n=$(grep -vc prepare "$out/$kind/steps.txt")
