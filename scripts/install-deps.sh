@@ -15,7 +15,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   espeak-ng libespeak-ng-dev
   ffmpeg
-  libzip-dev python3-numpy
+  libzip-dev python3-numpy python3-yaml
   libmeshoptimizer-dev libdraco-dev gltfpack draco
   libtinyobjloader-dev
   libnanoflann-dev

@@ -7,7 +7,8 @@
 // The batch is the items files of one folder (the plan's EVAL/batches/*.items.json,
 // pipeline/batch/batch_plan.h); a shard is done when its results.json
 // exists. The run started at `start` (Unix seconds; Makefile.eval exports
-// AE_RUN_START once per make run, so all processes of a run share it): a
+// AE_RUN_START once per make run, after make re-reads the plan it made, so
+// all scoring processes of a run share it): a
 // shard whose results.json is older is "done before" and does not count
 // towards frames/s or the ETA. The processes agree on when the last line was
 // printed through FOLDER/.progress (under an flock of FOLDER/.progress.lock).

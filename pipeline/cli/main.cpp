@@ -705,7 +705,10 @@ int main(int argc, char** argv) {
                        score_items.items.c_str(), r.items, r.scored, r.frames, r.fresh, r.seconds);
       } else if (score_gt_only) {
         bool cached = false;
-        const std::string entry = ae::PrepareGtCache(score, &cached);
+        std::vector<std::string> notes;
+        const std::string entry = ae::PrepareGtCache(score, &cached, &notes);
+        for (const std::string& w : notes)
+          std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());
         std::fprintf(stderr, "GT landmarks %s: %s\n", cached ? "already cached" : "cached",
                      entry.c_str());
       } else {

@@ -115,7 +115,10 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& options);
 
 // Fills the GT cache entry of `options` (no prediction needed); returns the
 // entry's folder. Used by batch runs to render each GT once.
-std::string PrepareGtCache(const ScoreJobOptions& options, bool* was_cached);
+// `warnings` (optional) receives a note when a cache entry failed its
+// verification and was recomputed.
+std::string PrepareGtCache(const ScoreJobOptions& options, bool* was_cached,
+                           std::vector<std::string>* warnings = nullptr);
 
 // The Table-1-style text summary `score` prints: a row of per-region MSE
 // (px^2) with the lip-closure F1, then RMSE / mean distance per region,

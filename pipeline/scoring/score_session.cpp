@@ -276,13 +276,69 @@ std::string CacheEntryDir(const ScoreJobOptions& o, const Setup& s) {
   return dir + "/gt-" + Hex16(Fnv1a(s.cache_key_text));
 }
 
-bool ReadCachedGt(const AvatarSetup& a, const Setup& s, const std::string& entry, Landmarks* lm) {
+// The entry's file list with content hashes, "name hash bytes" per line in
+// name order; key.txt and contents.txt itself are not listed.
+std::string EntryContents(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != "contents.txt" &&
+        e.path().filename() != "key.txt")
+      names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  std::string out;
+  for (const std::string& n : names)
+    out += n + " " + HashFile(dir + "/" + n) + " " + std::to_string(fs::file_size(dir + "/" + n)) +
+           "\n";
+  return out;
+}
+
+// Reads a cache entry. An entry whose files do not match the content hashes
+// it was stored with (a truncated copy, a disk error, an edit), or that has
+// none (made before they were recorded), is removed and `*problem` says
+// why: the caller recomputes it. A different key (a hash collision) is
+// recomputed silently; the entry stays for its own key.
+bool ReadCachedGt(const AvatarSetup& a, const Setup& s, const std::string& entry, Landmarks* lm,
+                  std::string* problem) {
+  problem->clear();
   if (!fs::exists(entry + "/gt.json")) return false;
   std::ifstream key(entry + "/key.txt", std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(key)), std::istreambuf_iterator<char>());
   if (text != s.cache_key_text) return false;  // a hash collision: recompute
-  *lm = ReadLandmarks(entry + "/gt");
-  return lm->frames == s.end - s.begin && lm->points == a.scheme.size();
+  std::ifstream listed(entry + "/contents.txt", std::ios::binary);
+  const std::string recorded((std::istreambuf_iterator<char>(listed)),
+                             std::istreambuf_iterator<char>());
+  std::string actual;
+  try {
+    actual = EntryContents(entry);
+  } catch (const std::exception& e) {
+    actual = std::string("unreadable: ") + e.what();
+  }
+  if (!listed) {
+    *problem =
+        "GT cache entry " + entry + ": no content hashes (made by an older version); recomputed";
+  } else if (recorded != actual) {
+    *problem = "GT cache entry " + entry +
+               ": its files do not match the content hashes they were stored with (truncated "
+               "or corrupt); recomputed";
+  } else {
+    try {
+      *lm = ReadLandmarks(entry + "/gt");
+      if (lm->frames == s.end - s.begin && lm->points == a.scheme.size()) return true;
+      *problem = "GT cache entry " + entry + ": " + std::to_string(lm->frames) + " frames of " +
+                 std::to_string(lm->points) + " points, expected " +
+                 std::to_string(s.end - s.begin) + " of " + std::to_string(a.scheme.size()) +
+                 "; recomputed";
+    } catch (const Error& e) {
+      *problem = "GT cache entry " + entry + ": " + e.what() + "; recomputed";
+    }
+  }
+  // Out of the way (renamed first, so a concurrent reader sees it whole or
+  // not at all), then gone; WriteCachedGt stores the recomputed one.
+  std::error_code ec;
+  const std::string gone = entry + ".bad." + std::to_string(::getpid());
+  fs::rename(entry, gone, ec);
+  if (!ec) fs::remove_all(gone, ec);
+  return false;
 }
 
 // Stores GT landmarks as a cache entry: written into a private folder and
@@ -302,10 +358,12 @@ void WriteCachedGt(const AvatarSetup& a, const Setup& s, const std::string& entr
   info.model_hash = a.method.model_hash;
   info.source = a.avatar_path + " gt " + s.gt_hash;
   WriteLandmarks(tmp + "/gt", lm, info);
-  {
-    std::ofstream key(tmp + "/key.txt", std::ios::binary);
-    key << s.cache_key_text;
-    if (!key) throw IoError(tmp + "/key.txt: write failed");
+  for (const auto& [name, text] : {std::pair<const char*, std::string>{"key.txt", s.cache_key_text},
+                                   {"contents.txt", EntryContents(tmp)}}) {
+    std::ofstream out(tmp + "/" + name, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw IoError(tmp + "/" + name + ": write failed");
   }
   fs::rename(tmp, entry, ec);
   if (ec) fs::remove_all(tmp, ec);  // another run stored the same entry first
@@ -491,14 +549,17 @@ std::string ScoreValidate(const ScoreJobOptions& o, bool need_pred) {
 }
 
 // GT landmarks of the item's range, from the cache or computed (and stored).
+// A cache entry that failed verification is recomputed and `warnings` says so.
 Landmarks GtLandmarks(const AvatarSetup& a, const Setup& s, const ScoreJobOptions& o, bool* cached,
-                      std::string* entry) {
+                      std::string* entry, std::vector<std::string>* warnings) {
   Landmarks lm;
   *cached = false;
   entry->clear();
   if (o.use_cache) {
     *entry = CacheEntryDir(o, s);
-    *cached = ReadCachedGt(a, s, *entry, &lm);
+    std::string problem;
+    *cached = ReadCachedGt(a, s, *entry, &lm, &problem);
+    if (!problem.empty()) warnings->push_back(problem);
   }
   if (!*cached) {
     lm.Resize(static_cast<int>(s.end - s.begin), a.scheme.size());
@@ -567,7 +628,8 @@ std::string ScoreSession::Mismatch(const ScoreJobOptions& item) const {
   return "";
 }
 
-std::string ScoreSession::PrepareGtCache(const ScoreJobOptions& o, bool* was_cached) {
+std::string ScoreSession::PrepareGtCache(const ScoreJobOptions& o, bool* was_cached,
+                                         std::vector<std::string>* warnings) {
   if (std::string p = ScoreValidate(o, false); !p.empty()) throw UsageError(p);
   if (!o.use_cache) throw UsageError("--no-cache: nothing to prepare without a cache");
   if (std::string m = Mismatch(o); !m.empty())
@@ -575,7 +637,9 @@ std::string ScoreSession::PrepareGtCache(const ScoreJobOptions& o, bool* was_cac
   AvatarSetup& a = impl_->a;
   const Setup s = LoadItem(a, o, false);
   std::string entry;
-  Landmarks lm = GtLandmarks(a, s, o, was_cached, &entry);
+  std::vector<std::string> notes;
+  Landmarks lm = GtLandmarks(a, s, o, was_cached, &entry, &notes);
+  if (warnings) warnings->insert(warnings->end(), notes.begin(), notes.end());
   if (!*was_cached) {
     RunFrames(a, impl_->pool, s, o, false, false, &lm);
     WriteCachedGt(a, s, entry, lm);
@@ -616,7 +680,9 @@ ScoreJobResult ScoreSession::Score(const ScoreJobOptions& o) {
   AvatarSetup& a = impl_->a;
   const Setup s = LoadItem(a, o, true);
   ScoreJobResult result;
-  Landmarks gt_lm = GtLandmarks(a, s, o, &result.gt_from_cache, &result.gt_cache_entry);
+  std::vector<std::string> cache_notes;
+  Landmarks gt_lm =
+      GtLandmarks(a, s, o, &result.gt_from_cache, &result.gt_cache_entry, &cache_notes);
   LoopResult loop = RunFrames(a, impl_->pool, s, o, true, result.gt_from_cache, &gt_lm);
   if (o.use_cache && !result.gt_from_cache) WriteCachedGt(a, s, result.gt_cache_entry, gt_lm);
 
@@ -669,6 +735,7 @@ ScoreJobResult ScoreSession::Score(const ScoreJobOptions& o) {
   result.seconds = loop.seconds;
   result.timings = loop.timings;
   result.warnings = s.warnings;
+  result.warnings.insert(result.warnings.end(), cache_notes.begin(), cache_notes.end());
 
   if (!o.out.empty()) {
     StagedOutput staged(o.out);
@@ -684,10 +751,11 @@ ScoreJobResult RunScoreJob(const ScoreJobOptions& o) {
   return ScoreSession(o).Score(o);
 }
 
-std::string PrepareGtCache(const ScoreJobOptions& o, bool* was_cached) {
+std::string PrepareGtCache(const ScoreJobOptions& o, bool* was_cached,
+                           std::vector<std::string>* warnings) {
   if (std::string p = ScoreValidate(o, false); !p.empty()) throw UsageError(p);
   if (!o.use_cache) throw UsageError("--no-cache: nothing to prepare without a cache");
-  return ScoreSession(o).PrepareGtCache(o, was_cached);
+  return ScoreSession(o).PrepareGtCache(o, was_cached, warnings);
 }
 
 }  // namespace ae

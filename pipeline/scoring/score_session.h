@@ -13,6 +13,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "decoder/avatar.h"
 #include "landmarks/landmarks.h"
@@ -37,7 +38,8 @@ class ScoreSession {
 
   // Fills the GT landmark cache entry of `item` (no prediction needed);
   // returns the entry's folder.
-  std::string PrepareGtCache(const ScoreJobOptions& item, bool* was_cached);
+  std::string PrepareGtCache(const ScoreJobOptions& item, bool* was_cached,
+                             std::vector<std::string>* warnings = nullptr);
 
   // The session detector's landmarks of item.gt's frames (item.pred is not
   // read; no cache): what `score` computes for a GT. NaN points and found 0

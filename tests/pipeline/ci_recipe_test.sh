@@ -10,12 +10,18 @@
 #   - one model's prediction degraded on purpose (noise on one sequence):
 #     `check` exits 1 and the Markdown names that model first.
 # Steps that only install git/curl into the CI container are not run; the
-# tools they install must exist here. Usage: SOURCE_DIR BUILD_DIR OUT_DIR
+# tools they install must exist here. The recipes' build steps run on this
+# build: a no-op after `cmake --build` of the same tree (as in CI), but they
+# rebuild what sources edited since then need (and relink everything when
+# the tree went from clean to edited, for the recorded commit), so run the
+# slow label after building. Usage: SOURCE_DIR BUILD_DIR OUT_DIR
 set -euo pipefail
 src=$1 build=$2 out=$3
 rm -rf "$out"
 mkdir -p "$out/home"
 fail() { echo "ci_recipe_test: $*" >&2; exit 1; }
+# Debian's Python (python3-yaml, python3-numpy from scripts/install-deps.sh).
+PY=/usr/bin/python3
 for tool in git curl; do command -v "$tool" >/dev/null || fail "$tool: missing (the recipes install it)"; done
 
 # Runs the steps listed in $1 (files) in $src; prints each step's exit code.
@@ -38,7 +44,7 @@ unset AE_GITLAB_TOKEN CI_MERGE_REQUEST_IID
 for kind in github gitlab; do
   yml=$src/docs/ci/$([ $kind = github ] && echo github-actions.yml || echo gitlab-ci.yml)
   mkdir -p "$out/$kind"
-  python3 "$src/tests/pipeline/ci_recipe_steps.py" $kind "$yml" "$out/$kind" > "$out/$kind/steps.txt" ||
+  "$PY" "$src/tests/pipeline/ci_recipe_steps.py" $kind "$yml" "$out/$kind" > "$out/$kind/steps.txt" ||
     fail "$yml: cannot read its steps"
   n=$(grep -vc prepare "$out/$kind/steps.txt")
   [ "$n" -ge 4 ] || fail "$yml: only $n shell steps"
@@ -64,7 +70,7 @@ cp "$EVAL/check/summary.md" "$out/summary-pass.md"
 # A prediction degraded on purpose: delay_40ms's kenji_conversation with
 # noise on every coefficient (fixed seed), in a copy of the demo manifest.
 demo=$build/assets/demo
-python3 - "$demo" "$out/degraded" << 'PY'
+"$PY" - "$demo" "$out/degraded" << 'PY'
 import json, os, sys
 import numpy as np
 demo, out = sys.argv[1:3]

@@ -173,6 +173,62 @@ TEST(ScoreJob, GtLandmarksAreCachedAndReusedWithIdenticalResults) {
   EXPECT_FALSE(RunScoreJob(o).gt_from_cache);
 }
 
+bool Mentions(const std::vector<std::string>& warnings, const std::string& text) {
+  for (const std::string& w : warnings)
+    if (w.find(text) != std::string::npos) return true;
+  return false;
+}
+
+TEST(ScoreJob, ACorruptOrTruncatedCacheEntryIsRecomputedAndSaysSo) {
+  const std::string dir = test::FreshTmpDir("cache_corrupt");
+  ScoreJobOptions o = Options(dir, DelayedSweep(dir, 3));
+  o.frames = "10:40";
+  o.out = dir + "/first";
+  const ScoreJobResult first = RunScoreJob(o);
+  const std::string entry = first.gt_cache_entry;
+  ASSERT_TRUE(fs::exists(entry + "/contents.txt"));
+  const std::string npy = entry + "/gt.npy";
+  const auto size = fs::file_size(npy);
+
+  // Truncated (a copy cut short): recomputed, said, same results.
+  fs::resize_file(npy, size / 2);
+  o.out = dir + "/truncated";
+  ScoreJobResult r = RunScoreJob(o);
+  EXPECT_FALSE(r.gt_from_cache);
+  EXPECT_TRUE(Mentions(r.warnings, "GT cache entry " + entry +
+                                       ": its files do not match the content hashes they were "
+                                       "stored with (truncated or corrupt); recomputed"))
+      << (r.warnings.empty() ? "no warning" : r.warnings[0]);
+  test::ExpectSameFolder(dir + "/first", dir + "/truncated");
+  EXPECT_EQ(fs::file_size(npy), size);  // stored again, whole
+
+  // Same size, one byte flipped in the landmarks: the hash catches it.
+  {
+    std::fstream f(npy, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(size - 3));
+    f.put('\x7f');
+  }
+  o.out = dir + "/flipped";
+  r = RunScoreJob(o);
+  EXPECT_FALSE(r.gt_from_cache);
+  EXPECT_TRUE(Mentions(r.warnings, "(truncated or corrupt); recomputed"));
+  test::ExpectSameFolder(dir + "/first", dir + "/flipped");
+
+  // An entry without content hashes (an older version's) is not trusted.
+  fs::remove(entry + "/contents.txt");
+  o.out = dir + "/old";
+  r = RunScoreJob(o);
+  EXPECT_FALSE(r.gt_from_cache);
+  EXPECT_TRUE(Mentions(r.warnings, "no content hashes (made by an older version); recomputed"));
+
+  // Whole again: read from the cache, nothing said.
+  o.out = dir + "/again";
+  r = RunScoreJob(o);
+  EXPECT_TRUE(r.gt_from_cache);
+  EXPECT_TRUE(r.warnings.empty());
+  test::ExpectSameFolder(dir + "/first", dir + "/again");
+}
+
 std::string ErrorOf(const ScoreJobOptions& o, Error::Kind* kind = nullptr) {
   try {
     RunScoreJob(o);
