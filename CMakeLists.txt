@@ -33,6 +33,15 @@ if(AE_BUILD_BENCHMARKS)
   find_package(benchmark CONFIG REQUIRED)
 endif()
 
+# Sanitizer build (`scripts/test.sh --sanitize`): AddressSanitizer and
+# UndefinedBehaviorSanitizer on everything we compile (third-party libraries
+# are Debian's, not instrumented); any report aborts the test that made it.
+set(AE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined (empty: none)")
+if(AE_SANITIZE)
+  add_compile_options(-fsanitize=${AE_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=${AE_SANITIZE})
+endif()
+
 # Warnings as errors on our own code only (third-party headers are SYSTEM).
 add_library(ae_warnings INTERFACE)
 target_compile_options(ae_warnings INTERFACE -Wall -Wextra -Werror)

@@ -32,9 +32,12 @@ jobs:
           make -f Makefile.eval BUILD="$BUILD" MANIFEST="$MANIFEST" EVAL="$EVAL" \
             DETECTOR=image FRAMES="$FRAMES" -j2 tables
       - name: check against the baselines
+        # Exit 1: a regression; 2: not the same evaluation (or bad input).
         run: |
-          make -f Makefile.eval BUILD="$BUILD" MANIFEST="$MANIFEST" EVAL="$EVAL" \
-            DETECTOR=image FRAMES="$FRAMES" BASELINE="$BASELINE" TOLERANCES="$TOLERANCES" check
+          mkdir -p "$EVAL/check"
+          "$BUILD/pipeline/avatar-eval" check --baseline "$BASELINE" --results "$EVAL/models" \
+            --tolerances "$TOLERANCES" --junit "$EVAL/check/junit.xml" \
+            --markdown "$EVAL/check/summary.md" --json "$EVAL/check/verdict.json"
       - name: job summary
         if: always()
         run: |

@@ -23,7 +23,9 @@ render-metrics:
     - cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release
     - cmake --build "$BUILD" -j2
     - make -f Makefile.eval BUILD="$BUILD" MANIFEST="$MANIFEST" EVAL="$EVAL" DETECTOR=image FRAMES="$FRAMES" -j2 tables
-    - make -f Makefile.eval BUILD="$BUILD" MANIFEST="$MANIFEST" EVAL="$EVAL" DETECTOR=image FRAMES="$FRAMES" BASELINE="$BASELINE" TOLERANCES="$TOLERANCES" check
+    - mkdir -p "$EVAL/check"
+    # Exit 1: a regression; 2: not the same evaluation (or bad input).
+    - '"$BUILD/pipeline/avatar-eval" check --baseline "$BASELINE" --results "$EVAL/models" --tolerances "$TOLERANCES" --junit "$EVAL/check/junit.xml" --markdown "$EVAL/check/summary.md" --json "$EVAL/check/verdict.json"'
   after_script:
     - |
       if [ -n "${AE_GITLAB_TOKEN:-}" ] && [ -n "${CI_MERGE_REQUEST_IID:-}" ] && [ -f "$EVAL/check/summary.md" ]; then

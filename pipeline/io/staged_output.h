@@ -1,6 +1,9 @@
 // All-or-nothing output of a command that writes several files into a folder:
-// files are written into a hidden staging folder inside it and moved into
-// place only by Commit(). A run that throws leaves the folder as it was.
+// files are written into a hidden staging folder inside it
+// (".partial-HOST-PID") and moved into place only by Commit(), results.json
+// (requested last) last. A run that throws leaves the folder as it was (and
+// removes it if it made it and it is empty); staging folders of killed runs
+// of this host are removed by the next run into the folder.
 #pragma once
 
 #include <string>
@@ -30,6 +33,7 @@ class StagedOutput {
   std::string staging_;
   std::vector<std::string> names_;
   bool committed_ = false;
+  bool created_ = false;  // the folder did not exist before this run
 };
 
 }  // namespace ae

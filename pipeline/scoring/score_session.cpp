@@ -351,6 +351,14 @@ void WriteCachedGt(const AvatarSetup& a, const Setup& s, const std::string& entr
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp, ec);
   if (ec) throw IoError(tmp + ": cannot create the cache entry: " + ec.message());
+  // A failed write (a full disk) leaves no private folder behind.
+  struct Cleanup {
+    std::string dir;
+    ~Cleanup() {
+      std::error_code e;
+      if (!dir.empty()) fs::remove_all(dir, e);
+    }
+  } cleanup{tmp};
   LandmarksInfo info;
   info.scheme = a.scheme.name;
   info.scheme_version = a.scheme.version;
@@ -366,7 +374,7 @@ void WriteCachedGt(const AvatarSetup& a, const Setup& s, const std::string& entr
     if (!out) throw IoError(tmp + "/" + name + ": write failed");
   }
   fs::rename(tmp, entry, ec);
-  if (ec) fs::remove_all(tmp, ec);  // another run stored the same entry first
+  if (!ec) cleanup.dir.clear();  // else another run stored the same entry first
 }
 
 // Landmarks of one frame into xy / vis (L points); false when no face was

@@ -85,6 +85,16 @@ add_test(NAME batch_test
           ${CMAKE_CURRENT_BINARY_DIR}/tmp/batch)
 set_tests_properties(batch_test PROPERTIES LABELS slow TIMEOUT 1500)
 
+# Faults (issue 16): full file system, read-only folder, an input gone
+# mid-batch, and 100 SIGKILLs at random points of score, render and a make
+# batch, each re-run byte-identical (the mounts need root; skipped, and said,
+# without).
+add_test(NAME faults_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.sh $<TARGET_FILE:avatar-eval>
+          ${PROJECT_SOURCE_DIR}/Makefile.eval ${AE_ASSET_BUILD_DIR}/demo/manifest.json
+          ${CMAKE_CURRENT_BINARY_DIR}/tmp/faults)
+set_tests_properties(faults_test PROPERTIES LABELS slow TIMEOUT 1500)
+
 # Makefile.eval `slurm` on a single-node Slurm cluster the test starts
 # (munge, slurmctld, slurmd): byte-identical to the local run, also after a
 # cancelled array task and a re-submission. Skipped (77) where it cannot run.

@@ -57,7 +57,7 @@ for kind in github gitlab; do
     tail -30 "$out/$kind/log.txt" >&2
     fail "$kind recipe: a step failed: $(grep -v ' 0$' "$out/$kind/codes.txt" | tr '\n' ' ')"
   fi
-  for f in junit.xml summary.md verdict.json report.txt; do
+  for f in junit.xml summary.md verdict.json; do
     [ -s "$EVAL/check/$f" ] || fail "$kind recipe: $EVAL/check/$f not written"
   done
   grep -q '"verdict": "pass"' "$EVAL/check/verdict.json" || fail "$kind: verdict is not pass"
@@ -94,8 +94,9 @@ for model in m["models"]:
 json.dump(m, open(out + "/manifest.json", "w"), indent=1)
 PY
 export MANIFEST=$out/degraded/manifest.json
-# GitHub's score and check steps (those that run Makefile.eval).
-grep -l "Makefile.eval" $(grep -v prepare "$out/github/steps.txt") > "$out/github/make-steps.txt"
+# GitHub's score and check steps.
+grep -l -e "Makefile.eval" -e 'avatar-eval" check' $(grep -v prepare "$out/github/steps.txt") \
+  > "$out/github/make-steps.txt"
 run_steps "$out/github/make-steps.txt" "$out/degraded/log.txt" > "$out/degraded/codes.txt"
 codes=$(awk '{print $2}' "$out/degraded/codes.txt" | tr '\n' ' ')
 [ "$codes" = "0 1 " ] || { tail -30 "$out/degraded/log.txt" >&2; fail "degraded: step exit codes $codes, expected 0 1"; }

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -53,6 +56,48 @@ TEST(StagedOutput, AbandonedRunLeavesFolderUntouched) {
   std::string s;
   in >> s;
   EXPECT_EQ(s, "old");
+}
+
+TEST(StagedOutput, AFolderItMadeAndDidNotFillIsRemoved) {
+  const fs::path dir = Fresh("staged_made") / "out";
+  try {
+    StagedOutput out(dir.string());
+    std::ofstream(out.Path("a.txt")) << "a";
+    throw IoError("disk full");
+  } catch (const Error&) {
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_TRUE(fs::exists(dir.parent_path()));  // not what it did not make
+}
+
+TEST(StagedOutput, StagingFoldersOfKilledRunsAreRemovedByTheNextRun) {
+  const fs::path dir = Fresh("staged_stale");
+  fs::create_directories(dir);
+  char host[256] = {};
+  ASSERT_EQ(gethostname(host, sizeof host - 1), 0);
+  std::string h = host;
+  for (char& c : h)
+    if (c == '/' || c == '-') c = '_';
+  // A dead process: a child that has exited and been reaped.
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const fs::path stale = dir / (".partial-" + h + "-" + std::to_string(child));
+  const fs::path alive = dir / (".partial-" + h + "-" + std::to_string(getppid()));
+  const fs::path other_host = dir / (".partial-elsewhere-" + std::to_string(child));
+  for (const fs::path& p : {stale, alive, other_host}) {
+    fs::create_directories(p);
+    std::ofstream(p / "results.json") << "{";
+  }
+  {
+    StagedOutput out(dir.string());
+    std::ofstream(out.Path("a.txt")) << "a";
+    out.Commit();
+  }
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(alive));       // a live process's
+  EXPECT_TRUE(fs::exists(other_host));  // maybe alive on its host
 }
 
 TEST(StagedOutput, UncreatableFolderIsAnIoError) {
