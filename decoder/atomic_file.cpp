@@ -25,8 +25,9 @@ void WriteFileAtomic(const std::string& path, const std::string& bytes) {
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.close();
     if (!out) {
+      const int err = errno;
       fs::remove(tmp, ignored);
-      throw IoError(path + ": write failed");
+      throw IoError(path + ": write failed" + (err ? std::string(": ") + std::strerror(err) : ""));
     }
   }
   std::error_code ec;

@@ -4,6 +4,7 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@
 #include <system_error>
 #include <vector>
 
+#include "decoder/atomic_file.h"
 #include "decoder/error.h"
 
 namespace ae {
@@ -106,18 +108,22 @@ void WritePng(const std::string& path, const Image& image) {
   CheckImage(path, image);
   std::vector<unsigned char> bytes(image.rgb.size());
   for (size_t k = 0; k < bytes.size(); ++k) bytes[k] = LinearToSrgb8(image.rgb[k]);
-  WriteAtomically(path, [&](const std::string& temp) {
-    // The format comes from the final name; the temporary name has no .png.
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw IoError(path + ": cannot create a PNG writer: " + OneLine(OIIO::geterror()));
-    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    if (!out->open(temp, spec))
-      throw IoError(path + ": cannot open for writing: " + OneLine(out->geterror()));
-    if (!out->write_image(OIIO::TypeDesc::UINT8, bytes.data()))
-      throw IoError(path + ": write failed: " + OneLine(out->geterror()));
-    if (!out->close()) throw IoError(path + ": close failed: " + OneLine(out->geterror()));
-  });
+  // Encoded in memory, then written by WriteFileAtomic, which checks every
+  // write: OIIO's PNG writer does not report a failed write to a file (on a
+  // full disk it "succeeds" with an empty or cut file).
+  std::vector<unsigned char> file;
+  OIIO::Filesystem::IOVecOutput proxy(file);
+  auto out = OIIO::ImageOutput::create("png");
+  if (!out) throw IoError(path + ": cannot create a PNG writer: " + OneLine(OIIO::geterror()));
+  OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
+  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
+  if (!out->open(path, spec)) throw IoError(path + ": cannot encode: " + OneLine(out->geterror()));
+  if (!out->write_image(OIIO::TypeDesc::UINT8, bytes.data()))
+    throw IoError(path + ": encoding failed: " + OneLine(out->geterror()));
+  if (!out->close()) throw IoError(path + ": encoding failed: " + OneLine(out->geterror()));
+  WriteFileAtomic(path, std::string(file.begin(), file.end()));
 }
 
 void WriteExr(const std::string& path, const Image& image) {

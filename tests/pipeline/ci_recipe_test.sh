@@ -103,8 +103,9 @@ codes=$(awk '{print $2}' "$out/degraded/codes.txt" | tr '\n' ' ')
 grep -q '"verdict": "regressed"' "$EVAL/check/verdict.json" || fail "degraded: verdict is not regressed"
 md=$EVAL/check/summary.md
 head -1 "$md" | grep -q "check: REGRESSED" || fail "degraded: $md does not say REGRESSED"
-sed -n '/^### Regressions, worst first/,/^$/p' "$md" | sed -n '3p' | grep -q '^|---' ||
-  fail "degraded: no regression table in $md"
-first=$(sed -n '/^### Regressions, worst first/,/^$/p' "$md" | sed -n '4p')
+# The first data row of the regressions table (after its header and rule).
+first=$(awk '/^### Regressions, worst first/ { f = 1; next }
+  f && /^\|/ { if (++n == 3) { print; exit } }' "$md")
+[ -n "$first" ] || fail "degraded: no regression table in $md"
 case "$first" in "| delay_40ms | "*) ;; *) fail "degraded: the first regression is not delay_40ms: $first" ;; esac
 echo "degraded prediction: exit 1, first in the summary: $first"

@@ -60,14 +60,14 @@ ran_mounts=0
 if mkdir -p full && mount -t tmpfs -o size=2m tmpfs full 2> /dev/null; then
   MOUNTS+=("$TMP/full")
   ran_mounts=1
-  # Fill it but for a few KB: the first writes succeed, a later one fails.
-  head -c $((2 * 1024 * 1024 - 24 * 1024)) /dev/zero > full/filler 2> /dev/null
+  # Fill it but for 8 KB: the first small writes succeed, a later one fails.
+  head -c $((2 * 1024 * 1024 - 8 * 1024)) /dev/zero > full/filler 2> /dev/null
   find full -type f | LC_ALL=C sort > before.txt
   n=0
   for cmd in "score" "render" "cache" "check"; do
     case $cmd in
       score) args=("${SCORE[@]}" --no-cache --out full/r) ;;
-      render) args=(render --coeffs "$PRED" --frames 600:604 --out full/frames) ;;
+      render) args=(render --coeffs "$PRED" --frames 600:610 --out full/frames) ;;
       cache) args=("${SCORE[@]}" --cache full/cache --out full/r2) ;;
       check) args=(check --baseline ref_score/results.json --results ref_score/results.json
         --junit full/j.xml --markdown full/s.md --json full/v.json) ;;
@@ -80,7 +80,7 @@ if mkdir -p full && mount -t tmpfs -o size=2m tmpfs full 2> /dev/null; then
     expect_unchanged full before.txt "full disk: $cmd"
     n=$((n + 1))
   done
-  say "full disk (tmpfs, 24 KB free): $n commands ($(echo score render cache check)) failed with one" \
+  say "full disk (tmpfs, 8 KB free): $n commands ($(echo score render cache check)) failed with one" \
     "line naming the path, nothing left behind"
 else
   say "full disk: skipped (cannot mount a tmpfs here: not root?)"
