@@ -45,6 +45,12 @@ endif()
 # Warnings as errors on our own code only (third-party headers are SYSTEM).
 add_library(ae_warnings INTERFACE)
 target_compile_options(ae_warnings INTERFACE -Wall -Wextra -Werror)
+if(AE_SANITIZE)
+  # GCC 12 warns "may be used uninitialized" inside libstdc++'s std::function
+  # (std::regex) once ASan instruments it: false positives (GCC's manual
+  # says the warning is unreliable with sanitizers). Not off elsewhere.
+  target_compile_options(ae_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 
 # Everything includes as "module/name.h" from the repository root.
 add_library(ae_root INTERFACE)

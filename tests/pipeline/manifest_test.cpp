@@ -433,7 +433,9 @@ TEST(BatchPlan, OneRulePerModelAndShardAndOneItemsFilePerAvatar) {
   const std::string items_b = Named(dir + "/eval/batches/avatar-1.items.json");
   EXPECT_TRUE(Has(mk, "$(EVAL)/shards/m2/b.0-12/results.json: " + gt_b + " " +
                           Named(dir + "/pred/m2/b.npy") + " $(SETTINGS)\n\t$(CLI) score --items " +
-                          items_b + " --skip-fresh --newer-than $(SETTINGS) $(SCORE_FLAGS)\n"))
+                          items_b +
+                          " --skip-fresh --newer-than $(SETTINGS) --batch-progress $(EVAL)/batches "
+                          "$(SCORE_FLAGS)\n"))
       << mk;
   // Inputs by path, whole sequences, the labels of each sequence.
   const std::vector<ScoreItem> items = PlanItems(dir + "/eval");

@@ -207,7 +207,9 @@ TEST(UserFilesCli, PlanPassesTheTimecodeRateOn) {
   r = RunCli("plan --manifest " + manifest + " --timecode-fps 60 --out " + out + "/plan.mk");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string mk = ReadWholeFile(out + "/plan.mk");
-  EXPECT_TRUE(Has(mk, " --skip-fresh --newer-than $(SETTINGS) --timecode-fps 60 $(SCORE_FLAGS)\n"))
+  EXPECT_TRUE(Has(mk,
+                  " --skip-fresh --newer-than $(SETTINGS) --batch-progress $(EVAL)/batches "
+                  "--timecode-fps 60 $(SCORE_FLAGS)\n"))
       << mk;
   // 10 frames at the GT's own 60 Hz (not the manifest's 100).
   const std::vector<ScoreItem> items = ReadScoreItems(out + "/batches/avatar-0.items.json");
