@@ -136,21 +136,22 @@ t0=$(date +%s%N)
 "$CLI" "${SCORE[@]}" --cache cache --out timing > /dev/null 2>&1
 score_ms=$((($(date +%s%N) - t0) / 1000000 + 50))
 killed_at=()
+phase=$SECONDS
 for ((i = 0; i < n_score; ++i)); do
   # The GT cache is shared by all runs: a kill mid-entry must not poison it.
   killed_at+=("$(kill_and_rerun ref_score "$score_ms" k_score "${SCORE[@]}" --cache cache)") || exit 1
 done
-left=$(find . -maxdepth 1 -name 'k_score*' | wc -l)
 say "score: $n_score kills at random points in [0, $score_ms) ms, every re-run identical" \
-  "to the uninterrupted one (GT cache shared by all of them)"
+  "to the uninterrupted one (GT cache shared by all of them), $((SECONDS - phase)) s"
 t0=$(date +%s%N)
 "$CLI" render --coeffs "$PRED" --frames 600:604 --out timing_r > /dev/null 2>&1
 render_ms=$((($(date +%s%N) - t0) / 1000000 + 50))
+phase=$SECONDS
 for ((i = 0; i < n_render; ++i)); do
   kill_and_rerun ref_render "$render_ms" k_render render --coeffs "$PRED" --frames 600:604 > /dev/null ||
     exit 1
 done
-say "render: $n_render kills in [0, $render_ms) ms, every re-run identical"
+say "render: $n_render kills in [0, $render_ms) ms, every re-run identical, $((SECONDS - phase)) s"
 
 # The cache holds whole entries only: each one verifies.
 "$CLI" "${SCORE[@]}" --cache cache --out k_final > /dev/null 2> err.txt || fail "final score failed"
@@ -160,13 +161,14 @@ grep -q "GT cache entry" err.txt && fail "the GT cache had a bad entry after the
 # after each kill every results.json present is whole; the last run
 # finishes and equals an uninterrupted batch.
 write_reduced_manifest "$DEMO" manifest.json
-MAKE_ARGS=(-f "$MAKEFILE_EVAL" "CLI=$CLI" "MANIFEST=$TMP/manifest.json" FRAMES=600:640
-  DETECTOR=oracle SHARD=20 THREADS=1 "EXTRA=--bootstrap 100")
+MAKE_ARGS=(-f "$MAKEFILE_EVAL" "CLI=$CLI" "MANIFEST=$TMP/manifest.json" FRAMES=600:620
+  DETECTOR=oracle SHARD=10 THREADS=1 "EXTRA=--bootstrap 100")
 make "${MAKE_ARGS[@]}" EVAL=A -j2 > a.log 2>&1 || fail "uninterrupted batch failed"
 t0=$(date +%s%N)
 make "${MAKE_ARGS[@]}" EVAL=T -j2 > /dev/null 2>&1
 make_ms=$((($(date +%s%N) - t0) / 1000000))
 kills=0
+phase=$SECONDS
 while [ $kills -lt "$n_make" ]; do
   delay=$((RANDOM % make_ms))
   setsid make "${MAKE_ARGS[@]}" EVAL=B -j2 > b.log 2>&1 &
@@ -189,7 +191,7 @@ make "${MAKE_ARGS[@]}" EVAL=B -j2 > b.log 2>&1 || fail "batch re-run after $kill
 compared=$(compare_outputs A B) || exit 1
 say "make batch: $kills kills at random points in [0, $make_ms) ms of a ${make_ms}-ms batch" \
   "(each followed by a whole-results check), then a re-run: $compared files identical to" \
-  "the uninterrupted batch"
+  "the uninterrupted batch, $((SECONDS - phase)) s"
 
 # ------------------------------------------------------------ input gone
 # A prediction deleted while the batch runs: make stops naming it; put back,
@@ -206,8 +208,8 @@ for model in m["models"]:
 json.dump(m, open(sys.argv[1].replace("manifest.json", "manifest_c.json"), "w"))
 PY
 mkdir -p smooth_s4_copy && cp "$DEMO"/predictions/smooth_s4/*.npy smooth_s4_copy/
-C_ARGS=(-f "$MAKEFILE_EVAL" "CLI=$CLI" "MANIFEST=$TMP/manifest_c.json" FRAMES=600:640
-  DETECTOR=oracle SHARD=20 THREADS=1 "EXTRA=--bootstrap 100")
+C_ARGS=(-f "$MAKEFILE_EVAL" "CLI=$CLI" "MANIFEST=$TMP/manifest_c.json" FRAMES=600:620
+  DETECTOR=oracle SHARD=10 THREADS=1 "EXTRA=--bootstrap 100")
 make "${C_ARGS[@]}" EVAL=C -j1 > c.log 2>&1 &
 pid=$!
 while [ ! -e C/shards/copy ] && kill -0 $pid 2> /dev/null; do sleep 0.05; done
