@@ -1,5 +1,6 @@
 #include "pipeline/reports/compare_images_job.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -15,6 +16,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "decoder/atomic_file.h"
 #include "decoder/error.h"
 #include "pipeline/io/staged_output.h"
 
@@ -142,12 +144,21 @@ void WriteDiff(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const std::stri
   if (!out)
     throw IoError(final_path +
                   ": no image writer for this extension: " + OneLine(OIIO::geterror()));
+  // Encoded in memory where the writer can, then written with checked writes:
+  // OIIO's PNG writer reports success when the file system refused the bytes
+  // (a full disk).
+  std::vector<unsigned char> file;
+  OIIO::Filesystem::IOVecOutput proxy(file);
+  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
+  const bool in_memory = out->supports("ioproxy");
+  if (in_memory) out_spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
   if (!out->open(path, out_spec))
     throw IoError(final_path + ": cannot open for writing: " + OneLine(out->geterror()));
   const bool ok = out->write_image(OIIO::TypeDesc::FLOAT, d.data());
   const bool closed = out->close();
   if (!ok || !closed)
     throw IoError(final_path + ": cannot write difference image: " + OneLine(out->geterror()));
+  if (in_memory) WriteFileAtomic(path, std::string(file.begin(), file.end()));
 }
 
 // Compares one pair; fills everything but the diff output. Returns the two

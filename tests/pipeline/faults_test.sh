@@ -64,13 +64,15 @@ if mkdir -p full && mount -t tmpfs -o size=2m tmpfs full 2> /dev/null; then
   head -c $((2 * 1024 * 1024 - 8 * 1024)) /dev/zero > full/filler 2> /dev/null
   find full -type f | LC_ALL=C sort > before.txt
   n=0
-  for cmd in "score" "render" "cache" "check"; do
+  for cmd in "score" "render" "cache" "check" "compare-images"; do
     case $cmd in
       score) args=("${SCORE[@]}" --no-cache --out full/r) ;;
       render) args=(render --coeffs "$PRED" --frames 600:610 --out full/frames) ;;
       cache) args=("${SCORE[@]}" --cache full/cache --out full/r2) ;;
       check) args=(check --baseline ref_score/results.json --results ref_score/results.json
         --junit full/j.xml --markdown full/s.md --json full/v.json) ;;
+      compare-images) args=(compare-images --reference ref_render/frame_000600.png
+        --test ref_render/frame_000603.png --diff full/diff.png) ;;
     esac
     rc=0
     "$CLI" "${args[@]}" > /dev/null 2> err.txt || rc=$?
@@ -80,7 +82,7 @@ if mkdir -p full && mount -t tmpfs -o size=2m tmpfs full 2> /dev/null; then
     expect_unchanged full before.txt "full disk: $cmd"
     n=$((n + 1))
   done
-  say "full disk (tmpfs, 8 KB free): $n commands ($(echo score render cache check)) failed with one" \
+  say "full disk (tmpfs, 8 KB free): $n commands (score, render, score --cache, check reports, compare-images --diff) failed with one" \
     "line naming the path, nothing left behind"
 else
   say "full disk: skipped (cannot mount a tmpfs here: not root?)"
