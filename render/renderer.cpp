@@ -796,13 +796,32 @@ const char* RenderKernelName(RenderKernel k) {
   return "?";
 }
 
+// Whether the CPU has every feature of x86-64 microarchitecture level
+// `level` (3 or 4). GCC names the levels in __builtin_cpu_supports; clang 14
+// (the fuzz build, scripts/fuzz.sh) knows only single features and not
+// F16C, LZCNT or MOVBE, so there the test is AVX2 + BMI1/2 + FMA (every CPU
+// with those has the other three), plus AVX-512 F/BW/CD/DQ/VL for level 4.
+static bool CpuHasLevel(int level) {
+  __builtin_cpu_init();
+#if defined(__clang__)
+  const bool v3 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") &&
+                  __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("fma");
+  if (level == 3) return v3;
+  return v3 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512vl");
+#else
+  return level == 3 ? __builtin_cpu_supports("x86-64-v3") : __builtin_cpu_supports("x86-64-v4");
+#endif
+}
+
 bool KernelSupported(RenderKernel k) {
   __builtin_cpu_init();
   switch (k) {
     case RenderKernel::kX86_64_V4:
-      return __builtin_cpu_supports("x86-64-v4");
+      return CpuHasLevel(4);
     case RenderKernel::kX86_64_V3:
-      return __builtin_cpu_supports("x86-64-v3");
+      return CpuHasLevel(3);
     case RenderKernel::kAuto:
     case RenderKernel::kBaseline:
       return true;
@@ -821,8 +840,8 @@ std::string ResolvedEmbreeIsa(const RenderOptions& o) {
   // Embree's own rule: its best kernel set whose instructions the CPU has
   // (avx512 = AVX-512 F/CD/DQ/BW/VL, avx2 = AVX2 + FMA + BMI1/2 + LZCNT).
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("x86-64-v4")) return "avx512";
-  if (__builtin_cpu_supports("x86-64-v3")) return "avx2";
+  if (CpuHasLevel(4)) return "avx512";
+  if (CpuHasLevel(3)) return "avx2";
   if (__builtin_cpu_supports("avx")) return "avx";
   if (__builtin_cpu_supports("sse4.2")) return "sse4.2";
   return "sse2";
