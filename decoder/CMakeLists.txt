@@ -32,6 +32,8 @@ add_library(ae_decoder
   decoder.cpp
   lip_contact.cpp
   npy.cpp
+  input_limits.cpp
+  exr_header_check.cpp
   atomic_file.cpp
   coefficient_file.cpp
   coefficient_names.cpp

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "decoder/npy.h"
 
 namespace ae {
@@ -124,10 +125,23 @@ NamedSequence ReadNpzSequence(const std::string& path, const CoefficientFileOpti
     Member m;
     m.name = st.name;
     const std::string context = path + ":" + m.name;
+    // The size is what the archive claims: check it before allocating.
+    CheckInputBytes(context, "uncompressed size", st.size);
     zip_file_t* f = zip_fopen_index(z.get(), i, 0);
     if (!f) throw InputError(context + ": cannot open the member: " + zip_strerror(z.get()));
-    m.bytes.resize(st.size);
-    const zip_int64_t got = st.size ? zip_fread(f, &m.bytes[0], st.size) : 0;
+    // Read in chunks rather than into a buffer of the claimed size, so a
+    // claim the data does not back costs only the bytes that are there.
+    zip_int64_t got = 0;
+    while (static_cast<zip_uint64_t>(got) < st.size) {
+      const zip_uint64_t chunk = std::min<zip_uint64_t>(st.size - got, zip_uint64_t{1} << 20);
+      m.bytes.resize(static_cast<size_t>(got + chunk));
+      const zip_int64_t n = zip_fread(f, &m.bytes[static_cast<size_t>(got)], chunk);
+      if (n <= 0) {
+        if (n < 0) got = n;
+        break;
+      }
+      got += n;
+    }
     zip_fclose(f);
     if (got < 0 || static_cast<zip_uint64_t>(got) != st.size)
       throw InputError(context + ": read " + std::to_string(got) + " of " +
@@ -206,6 +220,8 @@ NamedSequence ReadJsonSequence(const std::string& path) {
   } catch (const json::parse_error& e) {
     throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) +
                      "; NaN and Infinity are not JSON numbers)");
+  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
+    throw InputError(path + ": not valid JSON: " + e.what());
   }
   if (!doc.is_object()) throw InputError(path + ": expected a JSON object");
   for (const char* key : {"facsNames", "weightMat"})

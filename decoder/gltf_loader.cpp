@@ -25,8 +25,10 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/exr_header_check.h"
 #include "decoder/gltf_draco.h"
 #include "decoder/gltf_meshopt.h"
+#include "decoder/input_limits.h"
 #include "decoder/neural/neural_avatar.h"
 #include "decoder/neural/neural_model.h"
 #include "decoder/srgb.h"
@@ -494,6 +496,7 @@ class Loader {
         if (!b.is_object() || !Find(b, "byteLength") || !b["byteLength"].is_number_unsigned())
           Fail(field + ".byteLength: missing or not a non-negative integer");
         const unsigned long long want = b["byteLength"].get<unsigned long long>();
+        CheckInputBytes(path_, field + ".byteLength", want);
         const json* uri = Find(b, "uri");
         if (!uri && IsMeshoptFallback(b)) {
           fallback_buffers_.insert(static_cast<int>(i));
@@ -524,6 +527,7 @@ class Loader {
     }
     if (const json* images = Find(doc_, "images"); images && options_.load_images) {
       for (size_t i = 0; images->is_array() && i < images->size(); ++i) {
+        CheckImageBufferView((*images)[i], i);
         const json* uri = Find((*images)[i], "uri");
         if (!uri || !uri->is_string() || IsDataUri(uri->get<std::string>())) continue;
         const std::string u = uri->get<std::string>();
@@ -532,6 +536,41 @@ class Loader {
                         "': image file not found (" + dir_ + UrlDecode(u) + ")");
       }
     }
+  }
+
+  // An image stored in a bufferView must lie inside its buffer's byteLength
+  // (checked against the data above): tinygltf hands the view's bytes to the
+  // image loader without checking, reading past the buffer otherwise.
+  void CheckImageBufferView(const json& image, size_t i) const {
+    const json* view = Find(image, "bufferView");
+    if (!view) return;
+    const std::string field = "images[" + std::to_string(i) + "].bufferView";
+    const json* views = Find(doc_, "bufferViews");
+    if (!view->is_number_unsigned() || !views || !views->is_array() ||
+        view->get<unsigned long long>() >= views->size())
+      Fail(field + " " + view->dump() + ": not a bufferViews index");
+    const json& bv = (*views)[view->get<size_t>()];
+    const std::string vf = "bufferViews[" + view->dump() + "]";
+    auto number = [&](const char* key, bool required) -> unsigned long long {
+      const json* v = Find(bv, key);
+      if (!v && !required) return 0;
+      if (!v || !v->is_number_unsigned())
+        Fail(vf + "." + key + ": missing or not a non-negative integer (" + field + ")");
+      return v->get<unsigned long long>();
+    };
+    const unsigned long long buffer = number("buffer", true);
+    const unsigned long long offset = number("byteOffset", false);
+    const unsigned long long length = number("byteLength", true);
+    const json* buffers = Find(doc_, "buffers");
+    if (!buffers || !buffers->is_array() || buffer >= buffers->size())
+      Fail(vf + ".buffer " + std::to_string(buffer) + ": no such buffer (" + field + ")");
+    const json* have = Find((*buffers)[buffer], "byteLength");
+    const unsigned long long size =
+        have && have->is_number_unsigned() ? have->get<unsigned long long>() : 0;
+    if (offset > size || length > size - offset)
+      Fail(vf + ": byteOffset " + std::to_string(offset) + " + byteLength " +
+           std::to_string(length) + " exceeds buffers[" + std::to_string(buffer) + "].byteLength " +
+           std::to_string(size) + " (" + field + ")");
   }
 
   // EXT_meshopt_compression: a buffer with `fallback: true` holds no data
@@ -946,6 +985,35 @@ class Loader {
     return out;
   }
 
+  // The size a PNG or JPEG header claims, checked before stb_image (inside
+  // tinygltf) allocates 4 bytes per pixel of it. Only the header is read
+  // (PNG: IHDR; JPEG: the first SOFn segment); anything else is left for
+  // stb_image to decode or refuse.
+  void CheckEncodedImageSize(const std::vector<unsigned char>& b, const std::string& field) const {
+    auto be = [&](size_t at, int n) {
+      uint32_t v = 0;
+      for (int k = 0; k < n; ++k) v = v << 8 | b[at + k];
+      return v;
+    };
+    if (b.size() >= 24 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0 &&
+        std::memcmp(b.data() + 12, "IHDR", 4) == 0) {
+      CheckImageSize(path_, field + ": PNG IHDR", be(16, 4), be(20, 4), 4 * sizeof(float));
+      return;
+    }
+    if (b.size() < 4 || b[0] != 0xFF || b[1] != 0xD8) return;
+    for (size_t at = 2; at + 9 <= b.size() && b[at] == 0xFF;) {
+      const unsigned char marker = b[at + 1];
+      const bool sof =
+          marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+      if (sof) {
+        CheckImageSize(path_, field + ": JPEG SOF", be(at + 7, 2), be(at + 5, 2),
+                       4 * sizeof(float));
+        return;
+      }
+      at += 2 + be(at + 2, 2);  // marker, then the segment's length (itself included)
+    }
+  }
+
   Texture DecodeImage(int index, const std::string& name) const {
     const tinygltf::Image& img = model_.images[index];
     const std::string field = "images[" + std::to_string(index) + "] '" + name + "'";
@@ -955,6 +1023,7 @@ class Loader {
     tex.name = name;
     static const unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
     if (b.size() >= 4 && std::memcmp(b.data(), kExrMagic, 4) == 0) {
+      CheckExrHeaders(path_ + ": " + field, b.data(), b.size());  // before OpenEXR allocates
       OIIO::Filesystem::IOMemReader mem(b.data(), b.size());
       auto in = OIIO::ImageInput::open("image.exr", nullptr, &mem);
       if (!in) Fail(field + ": cannot decode EXR: " + OneLine(OIIO::geterror()));
@@ -962,6 +1031,8 @@ class Loader {
       const int nch = spec.nchannels;
       if (spec.width <= 0 || spec.height <= 0 || nch < 1)
         Fail(field + ": EXR has no pixels or channels");
+      CheckImageSize(path_, field + ": EXR", spec.width, spec.height,
+                     static_cast<uint64_t>(nch) * sizeof(float));
       std::vector<float> px(static_cast<size_t>(spec.width) * spec.height * nch);
       if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, px.data()))
         Fail(field + ": cannot read EXR pixels: " + OneLine(in->geterror()));
@@ -975,6 +1046,7 @@ class Loader {
       }
       return tex;
     }
+    CheckEncodedImageSize(b, field);
     tinygltf::Image rgba;
     std::string err, warn;
     if (!tinygltf::LoadImageData(&rgba, index, &err, &warn, 0, 0, b.data(),

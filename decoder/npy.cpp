@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -266,6 +267,7 @@ std::vector<T> ReadTyped(const std::string& path, std::vector<size_t>* shape,
   if (f.fortran && f.shape.size() > 1)
     throw InputError(path + ": header field 'fortran_order' = True: expected C order");
   const size_t n = Product(f.shape, path);
+  CheckInputElements(path, "shape " + ShapeString(f.shape), n, sizeof(T));
   const size_t have = f.bytes.size() - f.data_start;
   if (n > std::numeric_limits<size_t>::max() / sizeof(T) || have < n * sizeof(T))
     throw InputError(path + ": data: " + std::to_string(have) + " bytes, expected " +
@@ -324,6 +326,8 @@ NpyArray ReadNpyFloats(const std::string& path, NpyFile f) {
   }
 
   const size_t n = Product(out.shape, path);
+  CheckInputElements(path, "shape " + ShapeString(out.shape) + " '" + descr + "'", n,
+                     static_cast<uint64_t>(width));
   const size_t data_start = f.data_start;
   const size_t have = bytes.size() - data_start;
   if (n > std::numeric_limits<size_t>::max() / width || have < n * width)
@@ -386,6 +390,8 @@ NpyHeader ReadNpyHeaderBytes(const std::string& context, std::string bytes) {
 }
 
 std::vector<std::string> ReadNpyStringsBytes(const std::string& context, std::string bytes) {
+  // Longer names than any coefficient's; bounds width * 4 far from overflow.
+  constexpr size_t kMaxStringWidth = size_t{1} << 20;
   const NpyFile f = ParseNpy(context, std::move(bytes));
   const std::string& d = f.descr;
   // '<U8' = 8 UTF-32 code units per element; '|S8' = 8 bytes. Shorter
@@ -401,9 +407,12 @@ std::vector<std::string> ReadNpyStringsBytes(const std::string& context, std::st
         break;
       }
       width = width * 10 + static_cast<size_t>(d[i] - '0');
-      if (width > (1u << 20)) break;
+      if (width > kMaxStringWidth) break;
     }
   }
+  if (width > kMaxStringWidth)
+    throw InputError(context + ": header field 'descr' = '" + d + "': string width over " +
+                     std::to_string(kMaxStringWidth) + " characters");
   if (width == 0)
     throw InputError(context + ": header field 'descr' = '" + d +
                      "': expected a string array ('<U..' as np.array(names) writes, or '|S..')");
@@ -412,8 +421,10 @@ std::vector<std::string> ReadNpyStringsBytes(const std::string& context, std::st
                      ": expected a 1-d array of names");
   const size_t n = f.shape[0];
   const size_t unit = unicode ? 4 : 1;
+  CheckInputElements(context, "shape " + ShapeString(f.shape) + " '" + d + "'", n, width * unit);
   const size_t have = f.bytes.size() - f.data_start;
-  if (have < n * width * unit)
+  // n * width * unit may overflow: compare against have / (width * unit).
+  if (n > have / (width * unit))
     throw InputError(context + ": data: " + std::to_string(have) + " bytes, expected " +
                      std::to_string(n * width * unit) + " for shape " + ShapeString(f.shape) +
                      " '" + d + "' (truncated)");

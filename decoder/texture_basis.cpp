@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include <Imath/ImathBox.h>
 #include <Imath/half.h>
@@ -20,6 +21,8 @@
 #include <OpenEXR/ImfPartType.h>
 
 #include "decoder/error.h"
+#include "decoder/exr_header_check.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -36,6 +39,9 @@ std::vector<TextureBasisLayer> ReadTextureBasis(const std::string& path, const A
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw IoError(path + ": cannot open texture basis: " + std::strerror(errno));
+    // OpenEXR allocates what the headers claim: check them first.
+    const std::string bytes((std::istreambuf_iterator<char>(probe)), {});
+    CheckExrHeaders(path, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
   }
   if (texture_index < 0 || texture_index >= static_cast<int>(avatar.textures.size()))
     throw InputError(path + ": texture basis for texture " + std::to_string(texture_index) +
@@ -63,8 +69,9 @@ std::vector<TextureBasisLayer> ReadTextureBasis(const std::string& path, const A
       }
       const Imath::Box2i disp = h.displayWindow();
       const Imath::Box2i dw = h.dataWindow();
-      const int tw = tex.width > 0 ? tex.width : disp.max.x - disp.min.x + 1;
-      const int th = tex.width > 0 ? tex.height : disp.max.y - disp.min.y + 1;
+      // 64-bit: a window of the whole int range is 2^32 wide.
+      const int64_t tw = tex.width > 0 ? tex.width : int64_t{disp.max.x} - disp.min.x + 1;
+      const int64_t th = tex.width > 0 ? tex.height : int64_t{disp.max.y} - disp.min.y + 1;
       if (disp.min.x != 0 || disp.min.y != 0 || disp.max.x != tw - 1 || disp.max.y != th - 1)
         throw InputError(where + ": displayWindow " + BoxString(disp) + ": expected (0, 0)..(" +
                          std::to_string(tw - 1) + ", " + std::to_string(th - 1) +
@@ -73,6 +80,9 @@ std::vector<TextureBasisLayer> ReadTextureBasis(const std::string& path, const A
       if (dw.min.x < 0 || dw.min.y < 0 || dw.max.x >= tw || dw.max.y >= th || dw.isEmpty())
         throw InputError(where + ": dataWindow " + BoxString(dw) + ": outside the " +
                          std::to_string(tw) + "x" + std::to_string(th) + " texture");
+      // The window is what the header claims; the pixels are read into it.
+      CheckImageSize(where, "dataWindow " + BoxString(dw), int64_t{dw.max.x} - dw.min.x + 1,
+                     int64_t{dw.max.y} - dw.min.y + 1, 3 * sizeof(float));
       TextureBasisLayer layer;
       layer.coefficient = coeff;
       layer.texture = texture_index;

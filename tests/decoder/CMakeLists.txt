@@ -25,3 +25,9 @@ ae_add_test(NAME template_mesh_test SOURCES template_mesh_test.cpp LIBS ae_decod
 ae_add_test(NAME neural_decoder_test SOURCES neural_decoder_test.cpp
   LIBS ae_decoder ae_render ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   SLOW_CASES "NeuralAvatar.AnOnnxCopyOfTheLinearModelMatchesTheGltfDecoder")
+# Input size limits (decoder/input_limits.h) on every reader that allocates
+# what a file claims, and the inputs the fuzz harnesses found bugs with.
+ae_add_test(NAME input_limits_test SOURCES input_limits_test.cpp
+  LIBS ae_decoder nlohmann_json::nlohmann_json LABEL fast)
+ae_add_test(NAME decoder_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp
+  LIBS ae_decoder LABEL fast)
