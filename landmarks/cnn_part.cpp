@@ -39,7 +39,9 @@ CnnPartInfo ReadCnnPartInfo(const std::string& path) {
   } catch (const json::exception& e) {
     throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
-  if (!j.is_object() || j.value("format", std::string()) != "avatar-eval-cnn-part")
+  // Not j.value("format", std::string()): it throws json::type_error for a
+  // "format" that is not a string.
+  if (!j.is_object() || !j.contains("format") || j["format"] != "avatar-eval-cnn-part")
     throw InputError(path + ": format: expected \"avatar-eval-cnn-part\"");
   if (IntField(j, path, "version", 1, 1000) != 1)
     throw InputError(path + ": version = " + j["version"].dump() + ": only version 1 is known");

@@ -443,6 +443,8 @@ Results ReadResults(const std::string& results_json) {
     doc = json::parse(in);
   } catch (const json::parse_error& e) {
     throw InputError(results_json + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
+    throw InputError(results_json + ": not valid JSON: " + e.what());
   }
   const Reader r(results_json);
   const std::string schema = r.String(doc, "schema", "");

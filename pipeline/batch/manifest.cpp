@@ -58,6 +58,8 @@ Manifest ReadManifest(const std::string& path) {
     doc = json::parse(in);
   } catch (const json::parse_error& e) {
     throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
+    throw InputError(path + ": not valid JSON: " + e.what());
   }
   auto str = [&](const json& o, const char* key, const std::string& where, bool required,
                  const std::string& fallback = "") -> std::string {

@@ -34,6 +34,8 @@ json ReadJson(const std::string& path) {
     return doc;
   } catch (const json::parse_error& e) {
     throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
+    throw InputError(path + ": not valid JSON: " + e.what());
   }
 }
 

@@ -96,15 +96,20 @@ std::optional<LandmarkModelProvenance> ReadLandmarkModelProvenance(const std::st
   if (!in) throw IoError(path + ": cannot open");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw InputError(path + ": not a JSON object");
-  if (j.value("schema", std::string()) != kSchema)
+  // Not j.value(key, default): it throws json::type_error when the file's
+  // value has another type than the default.
+  if (!j.contains("schema") || j["schema"] != kSchema)
     throw InputError(path + ": schema: expected \"" + std::string(kSchema) + "\"");
-  if (j.value("version", 0) != 1) throw InputError(path + ": version: expected 1");
+  if (!j.contains("version") || j["version"] != 1)
+    throw InputError(path + ": version = " +
+                     (j.contains("version") ? j["version"].dump() : "missing") + ": expected 1");
   LandmarkModelProvenance p;
   if (!j.contains("scheme") || !j["scheme"].is_string())
     throw InputError(path + ": scheme: missing or not a string");
   p.scheme = j["scheme"].get<std::string>();
-  if (!j.contains("points") || !j["points"].is_number_integer() || j["points"].get<int>() <= 0)
-    throw InputError(path + ": points: missing or not a positive integer");
+  if (!j.contains("points") || !j["points"].is_number_integer() ||
+      j["points"].get<long long>() <= 0 || j["points"].get<long long>() > 1000000)
+    throw InputError(path + ": points: missing or not an integer in [1, 1000000]");
   p.points = j["points"].get<int>();
   if (!j.contains("avatars") || !j["avatars"].is_array() || j["avatars"].empty())
     throw InputError(path + ": avatars: missing or empty");
@@ -116,7 +121,11 @@ std::optional<LandmarkModelProvenance> ReadLandmarkModelProvenance(const std::st
       throw InputError(field + ": needs string name and content_hash");
     p.avatars.push_back({a["name"].get<std::string>(), a["content_hash"].get<std::string>()});
   }
-  p.recipe = j.value("recipe", std::string());
+  if (j.contains("recipe")) {
+    if (!j["recipe"].is_string())
+      throw InputError(path + ": recipe = " + j["recipe"].dump() + ": expected a string");
+    p.recipe = j["recipe"].get<std::string>();
+  }
   return p;
 }
 

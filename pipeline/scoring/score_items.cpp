@@ -83,8 +83,11 @@ std::vector<ScoreItem> ReadScoreItems(const std::string& path) {
     doc = json::parse(in);
   } catch (const json::parse_error& e) {
     throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
+    throw InputError(path + ": not valid JSON: " + e.what());
   }
-  if (!doc.is_object() || doc.value("schema", "") != kSchema)
+  // Not doc.value("schema", ""): it throws json::type_error for a non-string.
+  if (!doc.is_object() || !doc.contains("schema") || doc["schema"] != kSchema)
     throw InputError(path + ": schema: expected \"" + kSchema + "\"");
   if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"] != 1)
     throw InputError(path + ": version: expected 1");

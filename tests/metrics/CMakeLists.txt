@@ -8,3 +8,6 @@ ae_add_test(NAME metrics_exact_sum_test SOURCES exact_sum_test.cpp LIBS ae_metri
 # results.json with the landmark scheme's own regions (no renders).
 ae_add_test(NAME metrics_results_io_test SOURCES results_io_test.cpp
   LIBS ae_metrics nlohmann_json::nlohmann_json)
+# Inputs the results reader's fuzz harness (fuzz/metrics/) found bugs with.
+ae_add_test(NAME metrics_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp
+  LIBS ae_metrics LABEL fast)

@@ -189,3 +189,6 @@ ae_add_test(NAME check_comparability_test SOURCES check_comparability_test.cpp
   SLOW_CASES "CheckRealRuns.*")
 target_compile_definitions(check_comparability_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
 add_dependencies(check_comparability_test avatar-eval avatars demo_sequences landmark_model)
+# Inputs the pipeline readers' fuzz harnesses (fuzz/pipeline/) found bugs with.
+ae_add_test(NAME pipeline_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp
+  LIBS ae_pipeline LABEL fast)

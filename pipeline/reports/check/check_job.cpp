@@ -61,7 +61,7 @@ std::string ReadText(const std::string& path, const char* what) {
 Json ParseJson(const std::string& text, const std::string& path) {
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, or out_of_range.406 (1e1111)
     throw InputError(path + ": not valid JSON: " + OneLine(e.what()));
   }
 }
@@ -641,7 +641,7 @@ std::map<std::string, std::string> ModelFiles(const std::string& dir) {
     Json head;
     try {
       head = Json::parse(text);
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::exception& e) {  // parse_error, or out_of_range.406 (1e1111)
       throw InputError(file + ": not valid JSON: " + OneLine(e.what()));
     }
     if (!head.is_object() || !head.contains("schema") || head["schema"] != kResultsSchema) continue;

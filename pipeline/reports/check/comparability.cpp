@@ -153,7 +153,7 @@ EvaluationFacts ParseEvaluationFacts(const std::string& text, const std::string&
   Json root;
   try {
     root = Json::parse(text);
-  } catch (const Json::parse_error&) {
+  } catch (const Json::exception&) {  // parse_error, or out_of_range.406 (1e1111)
     throw InputError(path + ": not valid JSON");
   }
   EvaluationFacts out;
