@@ -81,6 +81,12 @@ KazemiModel::KazemiModel(const std::string& path) : impl_(new Impl) {
           f.read(reinterpret_cast<char*>(&pad), 4);
           if (a >= static_cast<uint64_t>(m.pixels) || b >= static_cast<uint64_t>(m.pixels))
             fail("split pixel index out of range");
+          // Fit walks from a split at k to node 2k+1 or 2k+2: both must be
+          // nodes of this tree, so every walk ends on one of its leaves.
+          if (2 * static_cast<long>(k) + 2 >= n)
+            fail("cascade " + std::to_string(c) + " tree " + std::to_string(t) + " node " +
+                 std::to_string(k) + ": a split whose children are past num_nodes " +
+                 std::to_string(n));
           m.split_a.push_back(static_cast<uint32_t>(a));
           m.split_b.push_back(static_cast<uint32_t>(b));
           m.thresh.push_back(th);

@@ -26,3 +26,6 @@ if(TARGET ae_pipeline)
     LIBS ae_pipeline LABEL slow)
   add_dependencies(landmarks_accuracy_test avatars landmark_model)
 endif()
+# Inputs the landmark readers' fuzz harnesses (fuzz/landmarks/) found bugs with.
+ae_add_test(NAME landmarks_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp
+  LIBS ae_landmarks LABEL fast)
