@@ -14,6 +14,11 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(AE_BUILD_TESTS "Build the tests" ON)
 option(AE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# libFuzzer harnesses for every reader of outside data (fuzz/, run by
+# scripts/fuzz.sh). Clang only; instruments all of our code with
+# libFuzzer coverage, AddressSanitizer and UndefinedBehaviorSanitizer, so use
+# a build folder of its own.
+option(AE_FUZZ "Build the libFuzzer harnesses (clang, ASan + UBSan)" OFF)
 
 # Third-party libraries, all from Debian 12 packages (scripts/install-deps.sh).
 find_package(embree 3 CONFIG REQUIRED)
@@ -33,6 +38,20 @@ if(AE_BUILD_BENCHMARKS)
   find_package(benchmark CONFIG REQUIRED)
 endif()
 
+if(AE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AE_FUZZ=ON needs clang (libFuzzer): CXX=clang++ cmake -DAE_FUZZ=ON ...")
+  endif()
+  # Every target made after this point (our libraries and the harnesses) is
+  # instrumented; only the harness executables link the libFuzzer driver.
+  # UBSan findings abort instead of printing and going on, so they count as
+  # crashes. The renderer's `#pragma omp simd` loops cannot be vectorised
+  # once instrumented, which clang reports as -Wpass-failed: not a finding.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g -Wno-pass-failed)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings as errors on our own code only (third-party headers are SYSTEM).
 add_library(ae_warnings INTERFACE)
 target_compile_options(ae_warnings INTERFACE -Wall -Wextra -Werror)
@@ -50,6 +69,10 @@ add_subdirectory(landmarks)
 add_subdirectory(metrics)
 add_subdirectory(assets)
 add_subdirectory(pipeline)
+
+if(AE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(AE_BUILD_TESTS)
   enable_testing()

@@ -22,6 +22,8 @@ PACKAGES=(
   libonnx-dev libprotobuf-dev python3-onnx
   python3-dev pybind11-dev python3-pytest
   slurm-wlm munge
+  # scripts/fuzz.sh: clang, and libFuzzer (libclang_rt.fuzzer), which clang only recommends
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -1,0 +1,18 @@
+// .csv coefficient captures through ReadCoefficientFile, as every
+// --gt / --pred / --coeffs reads them (the timecode rate inferred, and given).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "decoder/coefficient_file.h"
+#include "fuzz/only_ae_errors.h"
+#include "fuzz/scratch_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = ae::fuzz::WriteScratchFile("input.csv", data, size);
+  ae::CoefficientFileOptions options;
+  ae::fuzz::OnlyAeErrors([&] { ae::ReadCoefficientFile(path, options); });
+  options.timecode_fps = 30;
+  ae::fuzz::OnlyAeErrors([&] { ae::ReadCoefficientFile(path, options); });
+  return 0;
+}
