@@ -35,7 +35,7 @@ CC=clang CXX=clang++ cmake -S . -B "$BUILD" -G Ninja -DAE_FUZZ=ON -DAE_BUILD_TES
   -DAE_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$BUILD" -j"${JOBS:-2}" --target fuzzers
 
-mapfile -t harnesses < <(cd "$BUILD/fuzz" && ls -- *_fuzz | sort)
+mapfile -t harnesses < <(cd "$BUILD/tests/fuzz" && ls -- *_fuzz | sort)
 export AE_MAX_INPUT_BYTES=$((256 << 20)) AE_MAX_IMAGE_PIXELS=$((16 << 20))
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
