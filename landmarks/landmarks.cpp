@@ -106,13 +106,30 @@ Landmarks ReadLandmarks(const std::string& prefix, LandmarksInfo* info) {
   } catch (const json::exception&) {
     throw InputError(side + ": not valid JSON");
   }
-  if (j.value("schema", "") != "avatar-eval/landmarks")
-    throw InputError(side + ": schema = " + j.value("schema", std::string("(missing)")) +
-                     ": expected avatar-eval/landmarks");
+  if (!j.is_object()) throw InputError(side + ": not a JSON object");
+  // Typed fields; not j.value(key, default), which throws json::type_error
+  // (not an ae::Error) when the file's value has another type.
+  auto text = [&](const char* key, const std::string& fallback) {
+    if (!j.contains(key)) return fallback;
+    if (!j[key].is_string())
+      throw InputError(side + ": " + key + " = " + j[key].dump() + ": expected a string");
+    return j[key].get<std::string>();
+  };
+  auto integer = [&](const char* key, long long fallback, long long lo, long long hi) {
+    if (!j.contains(key)) return fallback;
+    if (!j[key].is_number_integer() || j[key].get<long long>() < lo || j[key].get<long long>() > hi)
+      throw InputError(side + ": " + key + " = " + j[key].dump() + ": expected an integer in [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return j[key].get<long long>();
+  };
+  const std::string schema = text("schema", "(missing)");
+  if (schema != "avatar-eval/landmarks")
+    throw InputError(side + ": schema = " + schema + ": expected avatar-eval/landmarks");
   Landmarks lm;
-  lm.image_width = j.value("image_width", 960);
-  lm.image_height = j.value("image_height", 640);
-  const int t = j.value("frames", -1), l = j.value("points", -1);
+  lm.image_width = static_cast<int>(integer("image_width", 960, 1, 1 << 20));
+  lm.image_height = static_cast<int>(integer("image_height", 640, 1, 1 << 20));
+  const int t = static_cast<int>(integer("frames", -1, 0, 1 << 30));
+  const int l = static_cast<int>(integer("points", -1, 1, 1 << 20));
   if (t < 0 || l <= 0) throw InputError(side + ": frames/points: missing or negative");
 
   const NpyArray pts = ReadNpy(prefix + ".npy");
@@ -147,11 +164,11 @@ Landmarks ReadLandmarks(const std::string& prefix, LandmarksInfo* info) {
     for (int k = 0; k < t; ++k) lm.found[k] = std::isnan(lm.x(k, 0)) ? 0 : 1;
   }
   if (info) {
-    info->scheme = j.value("scheme", "");
-    info->scheme_version = j.value("scheme_version", 1);
-    info->detector = j.value("detector", "");
-    info->model_hash = j.value("model_hash", "");
-    info->source = j.value("source", "");
+    info->scheme = text("scheme", "");
+    info->scheme_version = static_cast<int>(integer("scheme_version", 1, 0, 1 << 20));
+    info->detector = text("detector", "");
+    info->model_hash = text("model_hash", "");
+    info->source = text("source", "");
   }
   return lm;
 }

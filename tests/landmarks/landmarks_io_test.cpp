@@ -4,6 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -107,6 +110,36 @@ TEST(LandmarksIoTest, ShapeMismatchIsAnInputError) {
     EXPECT_EQ(e.kind(), Error::Kind::kInput);
     EXPECT_NE(std::string(e.what()).find("LMK.npy: shape"), std::string::npos) << e.what();
   }
+}
+
+TEST(LandmarksIoTest, SidecarFieldsOfTheWrongTypeAreInputErrors) {
+  const std::string dir = test::FreshTmpDir("io_types");
+  LandmarksInfo info;
+  WriteLandmarks(dir + "/LMK", Example(), info);
+  const std::string side = dir + "/LMK.json";
+  nlohmann::json good;
+  std::ifstream(side) >> good;
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, nlohmann::json>>{{"frames", "3"},
+                                                           {"points", 4.5},
+                                                           {"frames", -1},
+                                                           {"scheme", 7},
+                                                           {"schema", nullptr},
+                                                           {"scheme_version", "1"},
+                                                           {"image_width", 1e12}}) {
+    nlohmann::json bad = good;
+    bad[key] = value;
+    std::ofstream(side) << bad.dump();
+    try {
+      ReadLandmarks(dir + "/LMK", &info);
+      ADD_FAILURE() << key << " = " << value.dump() << " was read";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kInput) << e.what();
+      EXPECT_NE(std::string(e.what()).find(side), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(side) << "[1, 2]";
+  EXPECT_THROW(ReadLandmarks(dir + "/LMK"), Error);
 }
 
 }  // namespace
