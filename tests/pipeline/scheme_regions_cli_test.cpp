@@ -204,15 +204,18 @@ TEST(SchemeRegionsCli, CustomRegionsSplitTheFiveRegionRun) {
             "|  | brow l (px\u00b2) | brow r (px\u00b2) | eye l (px\u00b2) | eye r (px\u00b2) | "
             "nose (px\u00b2) | lips outer (px\u00b2) | lips inner (px\u00b2) | jaw (px\u00b2) | "
             "all (px\u00b2) | lip closure F1 |");
-  // check: the regions both have (nose, jaw, all) compare equal; the others
-  // make the inputs incomparable (exit 2).
+  // check: another scheme (its regions, and the avatar hash, which covers the
+  // scheme file) is not the same evaluation (exit 2, both named); allowed,
+  // the regions both have (nose, jaw, all) compare equal.
   run = test::RunCli("check --baseline " + dir + "/five/results.json --results " + dir +
                      "/split/results.json");
   EXPECT_EQ(run.code, 2) << run.out;
-  EXPECT_NE(run.err.find("regions only in the baseline: eyebrows, eyes, mouth; only in the "
-                         "results: brow_l, brow_r, eye_l, eye_r, lips_outer, lips_inner"),
-            std::string::npos)
+  EXPECT_NE(run.err.find("differs in avatar-hash (1 sequence), scheme"), std::string::npos)
       << run.err;
+  EXPECT_NE(run.out.find("settings.regions"), std::string::npos) << run.out;
+  run = test::RunCli("check --baseline " + dir + "/five/results.json --results " + dir +
+                     "/split/results.json --allow avatar-hash,scheme");
+  EXPECT_EQ(run.code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find(" 0 regressed, 0 missing"), std::string::npos) << run.out;
 }
 
