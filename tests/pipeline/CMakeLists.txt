@@ -87,7 +87,7 @@ set_tests_properties(batch_test PROPERTIES LABELS slow TIMEOUT 1500)
 
 # Faults (issue 16): full file system, read-only folder, an input gone
 # mid-batch, and 100 SIGKILLs at random points of score, render and a make
-# batch, each re-run byte-identical (the mounts need root; skipped, and said,
+# batch (70/10/20), each re-run byte-identical (the mounts need root; skipped, and said,
 # without).
 add_test(NAME faults_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.sh $<TARGET_FILE:avatar-eval>

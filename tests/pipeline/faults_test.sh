@@ -10,7 +10,7 @@
 # cases are skipped and said so.
 # Usage: faults_test.sh CLI MAKEFILE_EVAL DEMO_MANIFEST TMP_DIR [KILLS]
 # KILLS (default 100) is the number of random kill points, split between
-# score (half), render (a fifth) and the make batch (the rest).
+# score (70%), render (10%) and the make batch (the rest, 20%).
 set -u
 # shellcheck source=batch_common.sh
 source "$(dirname "$0")/batch_common.sh"
@@ -131,7 +131,7 @@ kill_and_rerun() {
   diff -r "$ref" "$dir" > /dev/null || fail "re-run after a kill at $delay ms differs from $ref"
   echo "$delay"
 }
-n_score=$((KILLS / 2)) n_render=$((KILLS / 5))
+n_score=$((KILLS * 7 / 10)) n_render=$((KILLS / 10))
 n_make=$((KILLS - n_score - n_render))
 # A run's length, to spread the kills over it.
 t0=$(date +%s%N)
