@@ -10,6 +10,7 @@
 #include "assets/builtin.h"
 #include "assets/expression_sampler.h"
 #include "decoder/error.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -38,7 +39,7 @@ TEST(Builtin, UnknownNameListsTheBuiltins) {
 }
 
 TEST(Builtin, MissingGeneratedFilesSayWhatToBuild) {
-  const std::string empty = std::string(AE_TEST_TMP_DIR) + "/empty_asset_dir";
+  const std::string empty = ae::test::TmpRoot() + "/empty_asset_dir";
   std::filesystem::create_directories(empty);
   ASSERT_EQ(setenv("AVATAR_EVAL_ASSET_DIR", empty.c_str(), 1), 0);
   EXPECT_EQ(AssetDir(), empty);

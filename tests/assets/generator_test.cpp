@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/test_dirs.h"
+
 namespace {
 
 std::string Slurp(const std::filesystem::path& p) {
@@ -19,7 +21,7 @@ std::string Slurp(const std::filesystem::path& p) {
 
 TEST(Generator, SameGeneratorSameBytes) {
   namespace fs = std::filesystem;
-  const fs::path out = fs::path(AE_TEST_TMP_DIR) / "generator_determinism";
+  const fs::path out = fs::path(ae::test::TmpRoot()) / "generator_determinism";
   fs::remove_all(out);
   const std::string cmd = std::string(AE_GENERATOR) + " --out " + out.string() +
                           " --only kenji > " +
@@ -42,7 +44,7 @@ TEST(Generator, SameGeneratorSameBytes) {
 }
 
 TEST(Generator, RejectsAnUnknownIdentity) {
-  const std::string out = std::string(AE_TEST_TMP_DIR) + "/generator_bad";
+  const std::string out = ae::test::TmpRoot() + "/generator_bad";
   const std::string cmd =
       std::string(AE_GENERATOR) + " --out " + out + " --only nobody 2> " + out + ".err";
   const int rc = std::system(cmd.c_str());

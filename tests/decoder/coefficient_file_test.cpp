@@ -11,6 +11,7 @@
 #include "decoder/error.h"
 #include "decoder/npy.h"
 #include "tests/decoder/python_files.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -130,7 +131,7 @@ TEST(CoefficientFile, CsvErrorsNameRowColumnAndValue) {
 }
 
 TEST(CoefficientFile, EmptyAndMissingFiles) {
-  const std::string dir = std::string(AE_TEST_TMP_DIR);
+  const std::string dir = ae::test::TmpRoot();
   std::ofstream(dir + "/empty.csv").close();
   ExpectOneLineWith(InputErrorOf(dir + "/empty.csv"), {"empty.csv: row 1", "empty file"});
   std::ofstream(dir + "/header_only.csv") << "jawOpen,mouthClose\n";

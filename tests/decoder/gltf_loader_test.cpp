@@ -14,6 +14,7 @@
 #include "decoder/decoder.h"
 #include "decoder/error.h"
 #include "tests/decoder/gltf_builder.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -23,8 +24,8 @@ using test::QuadIndices;
 using test::QuadPositions;
 
 std::string TmpDir() {
-  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/gltf";
-  ::mkdir(AE_TEST_TMP_DIR, 0755);
+  const std::string dir = ae::test::TmpRoot() + "/gltf";
+  std::filesystem::create_directories(ae::test::TmpRoot());
   ::mkdir(dir.c_str(), 0755);
   return dir;
 }

@@ -13,6 +13,7 @@
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "tests/decoder/gltf_builder.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -182,8 +183,8 @@ TEST(LipContactStep, NormalsFollowMovedVerticesOnly) {
 // ---- loading extras.avatar_eval.lipContact ---------------------------------
 
 std::string Path(const std::string& name) {
-  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/lip_contact";
-  ::mkdir(AE_TEST_TMP_DIR, 0755);
+  const std::string dir = ae::test::TmpRoot() + "/lip_contact";
+  std::filesystem::create_directories(ae::test::TmpRoot());
   ::mkdir(dir.c_str(), 0755);
   return dir + "/" + name;
 }

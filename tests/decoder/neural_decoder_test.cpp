@@ -50,7 +50,7 @@ LoadOptions Geometry() {
 // the cases as parallel processes). Empty when python3-onnx is missing.
 std::string ToyDir() {
   if (!HavePythonOnnx()) return "";
-  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/onnx_toy";
+  const std::string dir = ae::test::TmpRoot() + "/onnx_toy";
   if (fs::exists(dir)) return dir;
   const std::string tmp = dir + ".tmp." + std::to_string(::getpid());
   fs::remove_all(tmp);

@@ -12,13 +12,14 @@
 #include <vector>
 
 #include "decoder/error.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
 
 std::string TmpDir() {
-  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/npy";
-  ::mkdir(AE_TEST_TMP_DIR, 0755);
+  const std::string dir = ae::test::TmpRoot() + "/npy";
+  std::filesystem::create_directories(ae::test::TmpRoot());
   ::mkdir(dir.c_str(), 0755);
   return dir;
 }

@@ -16,6 +16,7 @@
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "tests/decoder/gltf_builder.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -23,8 +24,8 @@ namespace {
 using test::GltfBuilder;
 
 std::string TmpDir() {
-  const std::string dir = std::string(AE_TEST_TMP_DIR) + "/basis";
-  ::mkdir(AE_TEST_TMP_DIR, 0755);
+  const std::string dir = ae::test::TmpRoot() + "/basis";
+  std::filesystem::create_directories(ae::test::TmpRoot());
   ::mkdir(dir.c_str(), 0755);
   return dir;
 }

@@ -16,6 +16,7 @@
 #include "landmarks/srgb8.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -23,8 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Tmp(const std::string& name) {
-  fs::create_directories(AE_TEST_TMP_DIR);
-  return std::string(AE_TEST_TMP_DIR) + "/" + name;
+  fs::create_directories(ae::test::TmpRoot());
+  return ae::test::TmpRoot() + "/" + name;
 }
 
 Image Black(int w = 960, int h = 640) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "decoder/error.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -51,8 +52,8 @@ TEST(ShapeModelTest, RefineRemovesAnOutlier) {
 TEST(ShapeModelTest, WriteReadRoundTrip) {
   const std::vector<float> shapes = Synthetic(50, 10, 4);
   const ShapeModel m = LearnShapeModel(shapes, 50, 10, 3);
-  std::filesystem::create_directories(AE_TEST_TMP_DIR);
-  const std::string path = std::string(AE_TEST_TMP_DIR) + "/shape.npy";
+  std::filesystem::create_directories(ae::test::TmpRoot());
+  const std::string path = ae::test::TmpRoot() + "/shape.npy";
   WriteShapeModel(path, m);
   const ShapeModel b = ReadShapeModel(path);
   EXPECT_EQ(b.points, 10);

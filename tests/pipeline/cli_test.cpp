@@ -12,6 +12,7 @@
 #include "decoder/npy.h"
 #include "render/image_io.h"
 #include "tests/pipeline/cli_run.h"
+#include "tests/test_dirs.h"
 
 namespace fs = std::filesystem;
 
@@ -22,7 +23,7 @@ using ae::test::CliRun;
 CliRun Cli(const std::string& args) { return ae::test::RunCli(args); }
 
 std::string Tmp(const std::string& name) {
-  const fs::path p = fs::path(AE_TEST_TMP_DIR) / name;
+  const fs::path p = fs::path(ae::test::TmpRoot()) / name;
   fs::remove_all(p);
   return p.string();
 }

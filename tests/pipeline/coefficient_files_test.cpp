@@ -31,7 +31,7 @@ using test::ReadWholeFile;
 // by coefficient) is dropped, the landmark scheme kept.
 std::string UnderscoreAvatar() {
   const fs::path src = fs::path(AE_ASSET_DIR) / "avatars" / "amara";
-  const fs::path dst = fs::path(AE_TEST_TMP_DIR) / "amara_lr";
+  const fs::path dst = fs::path(ae::test::TmpRoot()) / "amara_lr";
   const fs::path gltf = dst / "amara_lr.gltf";
   if (fs::exists(gltf)) return gltf.string();
   fs::create_directories(dst);

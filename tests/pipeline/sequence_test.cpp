@@ -9,6 +9,7 @@
 
 #include "decoder/error.h"
 #include "decoder/npy.h"
+#include "tests/test_dirs.h"
 
 namespace fs = std::filesystem;
 
@@ -25,8 +26,8 @@ Avatar ThreeCoefficientAvatar() {
 
 std::string WriteSeq(const std::string& name, std::vector<size_t> shape,
                      const std::vector<float>& data) {
-  fs::create_directories(AE_TEST_TMP_DIR);
-  const std::string path = (fs::path(AE_TEST_TMP_DIR) / name).string();
+  fs::create_directories(ae::test::TmpRoot());
+  const std::string path = (fs::path(ae::test::TmpRoot()) / name).string();
   WriteNpy(path, shape, data.data());
   return path;
 }
@@ -85,8 +86,8 @@ TEST(Sequence, ParsesSettingsAndRejectsBadOnes) {
 // A JSON export as a tool writes it (text, not our writer): names in another
 // order and spelling, one the avatar lacks, one avatar coefficient missing.
 std::string WriteText(const std::string& name, const std::string& text) {
-  fs::create_directories(AE_TEST_TMP_DIR);
-  const std::string path = (fs::path(AE_TEST_TMP_DIR) / name).string();
+  fs::create_directories(ae::test::TmpRoot());
+  const std::string path = (fs::path(ae::test::TmpRoot()) / name).string();
   std::ofstream(path) << text;
   return path;
 }

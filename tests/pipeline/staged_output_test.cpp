@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "decoder/error.h"
+#include "tests/test_dirs.h"
 
 namespace fs = std::filesystem;
 
@@ -16,7 +17,7 @@ namespace ae {
 namespace {
 
 fs::path Fresh(const std::string& name) {
-  fs::path p = fs::path(AE_TEST_TMP_DIR) / name;
+  fs::path p = fs::path(ae::test::TmpRoot()) / name;
   fs::remove_all(p);
   return p;
 }

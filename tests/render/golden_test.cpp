@@ -22,6 +22,7 @@
 #include "render/image_io.h"
 #include "render/renderer.h"
 #include "tests/render/test_scenes.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -105,12 +106,12 @@ void CheckGolden(const std::string& name, const Avatar& avatar, const RenderOpti
   const double over_fraction = double(over) / image.rgb.size();
   const bool ok = mean <= 0.1 && over_fraction <= 0.002;
   if (!ok) {
-    fs::create_directories(AE_TEST_TMP_DIR);
-    WritePng(std::string(AE_TEST_TMP_DIR) + "/golden_actual_" + name + ".png", image);
+    fs::create_directories(ae::test::TmpRoot());
+    WritePng(ae::test::TmpRoot() + "/golden_actual_" + name + ".png", image);
   }
   EXPECT_TRUE(ok) << name << ": mean |diff| " << mean << " (limit 0.1), max |diff| " << max_diff
                   << ", values with |diff| > 2: " << over << " = " << 100 * over_fraction
-                  << "% (limit 0.2%), 8-bit sRGB units; actual written to " << AE_TEST_TMP_DIR;
+                  << "% (limit 0.2%), 8-bit sRGB units; actual written to " << ae::test::TmpRoot();
   // The scene is not trivially uniform (a broken renderer would match a
   // broken golden image only if both were regenerated).
   const auto [lo, hi] = std::minmax_element(image.rgb.begin(), image.rgb.end());

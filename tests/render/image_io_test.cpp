@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "decoder/error.h"
+#include "tests/test_dirs.h"
 
 namespace ae {
 namespace {
@@ -24,7 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TmpDir(const std::string& name) {
-  const fs::path dir = fs::path(AE_TEST_TMP_DIR) / ("image_io_" + name);
+  const fs::path dir = fs::path(ae::test::TmpRoot()) / ("image_io_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -226,7 +227,7 @@ TEST(AtomicWriteTest, InvalidImageWritesNothing) {
 }
 
 TEST(ReadImageTest, MissingFileNamesThePath) {
-  const std::string path = std::string(AE_TEST_TMP_DIR) + "/does_not_exist.png";
+  const std::string path = ae::test::TmpRoot() + "/does_not_exist.png";
   try {
     ReadImage(path);
     FAIL() << "expected an error";
