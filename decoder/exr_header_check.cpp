@@ -1,5 +1,6 @@
 #include "decoder/exr_header_check.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
@@ -33,6 +34,30 @@ int LinesPerChunk(unsigned char compression) {
     default:  // NONE, RLE, ZIPS
       return 1;
   }
+}
+
+// The bytes OpenEXR 3.1 reads for the value of an attribute of a fixed-size
+// type, whatever size the header declares (TypedAttribute<T>::readValueFrom
+// reads sizeof the value, not the declared size); 0 for other types. A
+// declared size that differs would leave OpenEXR reading the rest of the
+// header from the wrong byte.
+size_t FixedValueBytes(const std::string& type) {
+  static const struct {
+    const char* type;
+    size_t bytes;
+  } kFixed[] = {
+      {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+      {"compression", 1}, {"double", 8},   {"envmap", 1},
+      {"float", 4},       {"int", 4},      {"keycode", 28},
+      {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+      {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+      {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+      {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+      {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1},
+  };
+  for (const auto& f : kFixed)
+    if (type == f.type) return f.bytes;
+  return 0;
 }
 
 }  // namespace
@@ -79,6 +104,24 @@ void CheckExrHeaders(const std::string& context, const unsigned char* data, size
       if (n < 0 || static_cast<size_t>(n) > size - at)
         fail(part, "attribute '" + attr + "' (" + type + ") size " + std::to_string(n) +
                        ": the file has " + std::to_string(size - at) + " bytes after it");
+      const size_t fixed = FixedValueBytes(type);
+      if (fixed != 0 && static_cast<size_t>(n) != fixed)
+        fail(part, "attribute '" + attr + "' (" + type + ") size " + std::to_string(n) + ": a " +
+                       type + " is " + std::to_string(fixed) + " bytes");
+      if (type == "chlist") {
+        // OpenEXR reads channels up to the empty name, not the declared
+        // size: each is a name of at most 255 characters and 16 bytes.
+        size_t c = at;
+        const size_t end = at + static_cast<size_t>(n);
+        while (c < end && data[c] != 0) {
+          const void* nul = std::memchr(data + c, 0, std::min<size_t>(end - c, 256));
+          if (!nul) break;
+          c = static_cast<size_t>(static_cast<const unsigned char*>(nul) - data) + 1 + 16;
+        }
+        if (c >= end || data[c] != 0 || c + 1 != end)
+          fail(part, "attribute '" + attr + "' (chlist) size " + std::to_string(n) +
+                         ": its channel list does not end with the attribute's last byte");
+      }
       if (attr == "dataWindow" && type == "box2i" && n == 16) {
         for (int k = 0; k < 4; ++k) box[k] = Le32(data + at + 4 * k);
         have_window = true;

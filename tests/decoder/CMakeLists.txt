@@ -30,4 +30,4 @@ ae_add_test(NAME neural_decoder_test SOURCES neural_decoder_test.cpp
 ae_add_test(NAME input_limits_test SOURCES input_limits_test.cpp
   LIBS ae_decoder nlohmann_json::nlohmann_json LABEL fast)
 ae_add_test(NAME decoder_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp
-  LIBS ae_decoder LABEL fast)
+  LIBS ae_decoder ae_assets LABEL fast)

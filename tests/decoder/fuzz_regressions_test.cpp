@@ -5,9 +5,11 @@
 #include <string>
 #include <vector>
 
+#include "assets/arkit.h"
 #include "decoder/coefficient_file.h"
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
+#include "decoder/texture_basis.h"
 #include "tests/fuzz_inputs.h"
 
 namespace ae {
@@ -47,6 +49,41 @@ TEST(DecoderFuzzRegressions, EveryKeptCoefficientFileIsRefusedWithAnAeError) {
       EXPECT_NE(ReadRefusingOnlyWithAeError(path, [&] { ReadCoefficientFile(path, o); }), "")
           << path;
     }
+}
+
+// The avatar of the texture_basis harness: ARKit names, texture 0 not loaded
+// (the file's display window is its size), texture 1 16 x 16.
+Avatar TextureBasisAvatar() {
+  Avatar a;
+  a.coefficient_names = assets::ArkitNames();
+  a.textures.resize(2);
+  a.textures[0].name = "unloaded";
+  a.textures[1].name = "loaded";
+  a.textures[1].width = a.textures[1].height = 16;
+  a.textures[1].data.assign(16 * 16 * 3, 0.5f);
+  return a;
+}
+
+TEST(DecoderFuzzRegressions, ChannelListLongerThanItsDeclaredSizeIsRefused) {
+  // The channels attribute declares 55 bytes but its list runs on past them
+  // (no empty name where the size ends). OpenEXR reads channels up to the
+  // empty name, so it read the rest of the header from the wrong byte and
+  // allocated a 2 GB attribute there (8 s per file under the fuzzer).
+  const std::string path =
+      std::string(AE_TEST_DATA_DIR) + "/fuzz/texture_basis/chlist_list_past_its_size.exr";
+  const Avatar a = TextureBasisAvatar();
+  const std::string e = ReadRefusingOnlyWithAeError(path, [&] { ReadTextureBasis(path, a, 0); });
+  EXPECT_EQ(e, path +
+                   ": EXR header 0: attribute 'channels' (chlist) size 55: its channel list "
+                   "does not end with the attribute's last byte");
+}
+
+TEST(DecoderFuzzRegressions, EveryKeptTextureBasisIsRefusedWithAnAeError) {
+  const Avatar a = TextureBasisAvatar();
+  for (const std::string& path : FuzzInputs("texture_basis"))
+    for (int texture : {0, 1})
+      EXPECT_NE(ReadRefusingOnlyWithAeError(path, [&] { ReadTextureBasis(path, a, texture); }), "")
+          << path << " texture " << texture;
 }
 
 }  // namespace
