@@ -406,6 +406,7 @@ class Loader {
   [[noreturn]] void Fail(const std::string& what) const { throw InputError(path_ + ": " + what); }
 
   void ReadFileAndJson() {
+    CheckInputFile(path_);
     std::ifstream in(path_, std::ios::binary);
     if (!in) throw IoError(path_ + ": cannot open glTF file: " + std::strerror(errno));
     bytes_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

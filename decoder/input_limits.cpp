@@ -1,5 +1,7 @@
 #include "decoder/input_limits.h"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstdlib>
 #include <limits>
@@ -58,6 +60,18 @@ void CheckImageSize(const std::string& context, const std::string& field, int64_
     throw InputError(context + ": " + field + " " + size + ": over the input limit of " +
                      std::to_string(l.max_pixels) + " pixels (raise AE_MAX_IMAGE_PIXELS)");
   CheckInputElements(context, field + " " + size + " pixels", w * h, bytes_per_pixel);
+}
+
+void CheckInputFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return;
+  const char* kind = S_ISCHR(st.st_mode)    ? "a character device"
+                     : S_ISBLK(st.st_mode)  ? "a block device"
+                     : S_ISSOCK(st.st_mode) ? "a socket"
+                     : S_ISDIR(st.st_mode)  ? "a folder"
+                                            : nullptr;
+  if (kind) throw InputError(path + ": " + kind + ", not a file");
+  if (S_ISREG(st.st_mode)) CheckInputBytes(path, "file size", static_cast<uint64_t>(st.st_size));
 }
 
 }  // namespace ae

@@ -49,4 +49,11 @@ void CheckInputElements(const std::string& context, const std::string& field, ui
 void CheckImageSize(const std::string& context, const std::string& field, int64_t width,
                     int64_t height, uint64_t bytes_per_pixel);
 
+// Throws ae::Error(kInput) when `path` names something a reader must not read
+// to its end: a character or block device (/dev/zero never ends), a socket
+// or a folder ("<path>: a character device, not a file"); or a regular file
+// of more than max_bytes. Pipes pass (`--gt <(...)` is a pipe). A path that
+// cannot be stat'ed passes too, for the caller's own open to report.
+void CheckInputFile(const std::string& path);
+
 }  // namespace ae

@@ -246,6 +246,7 @@ NpyFile ParseNpy(const std::string& path, std::string bytes_in) {
 }
 
 NpyFile OpenNpy(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -8,6 +8,7 @@
 #include <tiny_obj_loader.h>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -23,6 +24,7 @@ std::string OneLine(std::string s) {
 }  // namespace
 
 PolygonMesh ReadObjMesh(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
   tinyobj::attrib_t attrib;

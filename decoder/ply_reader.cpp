@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -113,6 +114,7 @@ class Body {
 }  // namespace
 
 PolygonMesh ReadPlyMesh(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
   const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -14,6 +14,7 @@
 
 #include "decoder/coefficient_file.h"
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "decoder/obj_reader.h"
 #include "decoder/ply_reader.h"
 #include "decoder/vertex_normals.h"
@@ -174,6 +175,7 @@ Descriptor ReadDescriptor(const std::string& source, const TemplateOptions& o) {
     if (!fs::is_regular_file(beside, ec)) return Descriptor{};
     path = beside.string();
   }
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the avatar descriptor: " + std::strerror(errno));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -37,6 +37,7 @@ std::string BoxString(const Imath::Box2i& b) {
 std::vector<TextureBasisLayer> ReadTextureBasis(const std::string& path, const Avatar& avatar,
                                                 int texture_index) {
   {
+    CheckInputFile(path);
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw IoError(path + ": cannot open texture basis: " + std::strerror(errno));
     // OpenEXR allocates what the headers claim: check them first.

@@ -12,6 +12,7 @@
 
 #include "assets/builtin.h"
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -22,6 +23,7 @@ using nlohmann::json;
 constexpr const char* kShippedDefault = "avatar-eval-100";
 
 std::string ReadText(const std::string& path, const std::string& what) {
+  CheckInputFile(path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path + ": cannot open the " + what);
   std::stringstream ss;
@@ -101,6 +103,7 @@ LandmarkAnchor ParseAnchor(const json& e, const std::string& f, const Avatar& av
 std::string ExtrasSchemePath(const std::string& gltf_path, const std::string& scheme_dir) {
   const fs::path p(gltf_path);
   if (p.extension() == ".gltf") {
+    CheckInputFile(gltf_path);
     std::ifstream f(gltf_path, std::ios::binary);
     try {
       const json j = json::parse(f);

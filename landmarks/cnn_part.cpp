@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "landmarks/cv_image.h"
 
 namespace ae {
@@ -31,6 +32,7 @@ int IntField(const json& j, const std::string& path, const char* key, int lo, in
 }  // namespace
 
 CnnPartInfo ReadCnnPartInfo(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream f(path);
   if (!f) throw IoError(path + ": cannot open the CNN part model description");
   json j;

@@ -15,6 +15,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "landmarks/cnn_part.h"
 #include "landmarks/cv_image.h"
 #include "landmarks/kazemi_model.h"
@@ -30,6 +31,7 @@ double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::ti
 // the header tags, so a wrong file is a clean error and never
 // reaches OpenCV's loader (which calls exit() on some malformed files).
 std::vector<cv::Point2f> KazemiMeanShape(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path + ": cannot open the landmark model");
   auto tag = [&](const char* expected) {
@@ -89,6 +91,7 @@ bool BoxFromShape(const std::vector<cv::Point2f>& mean, const float* xy, int w, 
 }  // namespace
 
 std::string HashFile(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path + ": cannot open");
   uint64_t h = 1469598103934665603ull;

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "landmarks/srgb8.h"
 
 namespace ae {
@@ -27,6 +28,7 @@ struct KazemiModel::Impl {
 };
 
 KazemiModel::KazemiModel(const std::string& path) : impl_(new Impl) {
+  CheckInputFile(path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path + ": cannot open the landmark model");
   auto fail = [&](const std::string& what) {

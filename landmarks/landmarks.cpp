@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "decoder/npy.h"
 
 namespace ae {
@@ -98,6 +99,7 @@ void WriteLandmarks(const std::string& prefix, const Landmarks& lm, const Landma
 
 Landmarks ReadLandmarks(const std::string& prefix, LandmarksInfo* info) {
   const std::string side = prefix + ".json";
+  CheckInputFile(side);
   std::ifstream f(side, std::ios::binary);
   if (!f) throw IoError(side + ": cannot open the landmark sidecar");
   json j;
@@ -142,6 +144,7 @@ Landmarks ReadLandmarks(const std::string& prefix, LandmarksInfo* info) {
   // ReadNpy converts float arrays only; the '|u1' masks (format 1.0, as
   // WriteNpyU8 writes them) are parsed here.
   auto read_u8 = [](const std::string& path, size_t expected) {
+    CheckInputFile(path);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(path + ": cannot open");
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -269,6 +270,7 @@ LandmarkScheme ParseLandmarkScheme(const std::string& json_text, const std::stri
 }
 
 LandmarkScheme LoadLandmarkScheme(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path + ": cannot open the landmark scheme");
   std::stringstream ss;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -370,6 +371,7 @@ GeometryRegions LoadGeometryRegions(const std::string& given_path, const std::st
     if (fs::is_regular_file(beside)) path = beside.string();
   }
   if (!path.empty()) {
+    CheckInputFile(path);
     std::ifstream f(path, std::ios::binary);
     if (!f) throw IoError(path + ": cannot open the vertex sets file");
     std::stringstream ss;

@@ -11,6 +11,7 @@
 
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "decoder/npy.h"
 
 namespace ae {
@@ -436,6 +437,7 @@ void WriteResults(const Results& results, const ToolInfo& tool,
 }
 
 Results ReadResults(const std::string& results_json) {
+  CheckInputFile(results_json);
   std::ifstream in(results_json, std::ios::binary);
   if (!in) throw IoError(results_json + ": cannot open: " + std::strerror(errno));
   json doc;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "decoder/npy.h"
 
 namespace ae {
@@ -338,6 +339,7 @@ bool IsNeuralAvatarPath(const std::string& path) {
 }
 
 NeuralModel ReadNeuralModel(const std::string& descriptor_path) {
+  CheckInputFile(descriptor_path);
   std::ifstream in(descriptor_path, std::ios::binary);
   if (!in)
     throw IoError(descriptor_path +

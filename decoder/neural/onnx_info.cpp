@@ -10,6 +10,7 @@
 #include <onnx/onnx_pb.h>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -95,6 +96,7 @@ std::string OnnxModelInfo::InputNames() const { return Names(inputs); }
 std::string OnnxModelInfo::OutputNames() const { return Names(outputs); }
 
 OnnxModelInfo ReadOnnxInfo(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the ONNX model: " + std::strerror(errno));
   onnx::ModelProto model;

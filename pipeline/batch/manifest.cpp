@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 
 namespace ae {
 namespace {
@@ -51,6 +52,7 @@ std::string ManifestModel::PredictionFor(const ManifestSequence& s) const {
 }
 
 Manifest ReadManifest(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
   json doc;

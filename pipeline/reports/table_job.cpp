@@ -13,6 +13,7 @@
 
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "metrics/frame_record.h"
 
 namespace ae {
@@ -21,6 +22,7 @@ namespace {
 using nlohmann::json;
 
 json ReadJson(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
   try {

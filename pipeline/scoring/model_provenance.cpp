@@ -12,6 +12,7 @@
 
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "landmarks/detector.h"
 
 namespace ae {
@@ -49,6 +50,7 @@ std::string AvatarContentHash(const std::string& avatar_path) {
                     HashFile(m.decoder_path) + ";template:" + AvatarContentHash(m.template_path));
   }
   if (ext == ".gltf") {
+    CheckInputFile(avatar_path);
     std::ifstream in(avatar_path);
     if (!in) throw IoError(avatar_path + ": cannot open");
     const nlohmann::json doc = nlohmann::json::parse(in, nullptr, false);
@@ -92,6 +94,7 @@ void WriteLandmarkModelProvenance(const std::string& model, const LandmarkModelP
 std::optional<LandmarkModelProvenance> ReadLandmarkModelProvenance(const std::string& model) {
   const std::string path = ProvenancePath(model);
   if (!fs::exists(path)) return std::nullopt;
+  CheckInputFile(path);
   std::ifstream in(path);
   if (!in) throw IoError(path + ": cannot open");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);

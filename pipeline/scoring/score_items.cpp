@@ -20,6 +20,7 @@
 
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "pipeline/batch/batch_progress.h"
 #include "pipeline/io/progress.h"
 #include "pipeline/io/sequence.h"
@@ -76,6 +77,7 @@ bool Fresh(const ScoreItem& item, const std::vector<std::string>& inputs) {
 }  // namespace
 
 std::vector<ScoreItem> ReadScoreItems(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the items file");
   json doc;

@@ -2,14 +2,19 @@
 // reader refusing a file that claims more than them before allocating it.
 #include "decoder/input_limits.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -186,6 +191,53 @@ TEST(InputLimits, TextureBasisWindowOverTheLimitIsRefused) {
                           "AE_MAX_IMAGE_PIXELS)"),
             std::string::npos)
       << e;
+}
+
+TEST(InputLimits, DevicesAndFoldersAreRefusedBeforeTheyAreRead) {
+  // /dev/zero never ends: read to its end it would fill memory.
+  EXPECT_EQ(ErrorOf([] { CheckInputFile("/dev/zero"); }),
+            "/dev/zero: a character device, not a file");
+  CoefficientFileOptions o;
+  o.format = "npy";
+  EXPECT_EQ(ErrorOf([&] { ReadCoefficientFile("/dev/zero", o); }),
+            "/dev/zero: a character device, not a file");
+  const std::string dir = test::FreshTmpDir("input_limits_kinds");
+  const std::string link = dir + "/zero.gltf";  // followed to the device
+  ASSERT_EQ(::symlink("/dev/zero", link.c_str()), 0) << std::strerror(errno);
+  EXPECT_EQ(ErrorOf([&] { LoadAvatar(link); }), link + ": a character device, not a file");
+  EXPECT_EQ(ErrorOf([&] { ReadNpy(dir); }), dir + ": a folder, not a file");
+  // A missing path is left to the reader's own open, which names it.
+  EXPECT_EQ(ErrorOf([&] { CheckInputFile(dir + "/missing.npy"); }), "");
+}
+
+TEST(InputLimits, AFileOverTheByteLimitIsRefusedByItsSize) {
+  const std::string dir = test::FreshTmpDir("input_limits_file_size");
+  const std::string path = Write(dir, "a.csv", std::string(2000, 'x'));
+  ScopedEnv limit("AE_MAX_INPUT_BYTES", "1000");
+  EXPECT_EQ(ErrorOf([&] { CheckInputFile(path); }),
+            path +
+                ": file size = 2000 bytes: over the input limit of 1000 bytes (raise "
+                "AE_MAX_INPUT_BYTES)");
+}
+
+TEST(InputLimits, APipeIsReadLikeAFile) {
+  // `--gt <(python make_gt.py)` hands the reader a pipe.
+  const std::string dir = test::FreshTmpDir("input_limits_pipe");
+  const std::string fifo = dir + "/gt.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  std::thread writer([&] { std::ofstream(fifo) << "jawOpen,mouthClose\n0.5,0.25\n0.75,0\n"; });
+  CoefficientFileOptions o;
+  o.format = "csv";
+  std::string e;
+  NamedSequence f;
+  try {
+    f = ReadCoefficientFile(fifo, o);
+  } catch (const Error& x) {
+    e = x.what();
+  }
+  writer.join();
+  EXPECT_EQ(e, "");
+  EXPECT_EQ(f.frames, 2u);
 }
 
 }  // namespace

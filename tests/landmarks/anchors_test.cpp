@@ -121,6 +121,9 @@ TEST(AnchorsTest, BrokenSidecarsNameTheField) {
   e = ErrorOf(bad, dir);
   EXPECT_NE(e.find(dir + "/missing.json: cannot open the landmark scheme"), std::string::npos) << e;
   EXPECT_EQ(e.find('\n'), std::string::npos);
+  // A scheme path naming a device is refused, not read forever.
+  bad["scheme"] = "/dev/zero";
+  EXPECT_NE(ErrorOf(bad, dir).find("/dev/zero: a character device, not a file"), std::string::npos);
 }
 
 TEST(AnchorsTest, NoAnchorsSaysWhatToPass) {

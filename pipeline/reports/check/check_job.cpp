@@ -15,6 +15,7 @@
 
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
+#include "decoder/input_limits.h"
 #include "metrics/frame_record.h"
 #include "pipeline/reports/check/verdict.h"
 
@@ -51,6 +52,7 @@ std::string Key(const std::string& parent, const std::string& key) {
 }
 
 std::string ReadText(const std::string& path, const char* what) {
+  CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open " + what);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
