@@ -56,8 +56,10 @@ if(AE_FUZZ)
   # UBSan findings abort instead of printing and going on, so they count as
   # crashes. The renderer's `#pragma omp simd` loops cannot be vectorised
   # once instrumented, which clang reports as -Wpass-failed: not a finding.
+  # Line tables are all a sanitizer report's stack needs, at a fraction of
+  # full debug information's build time.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g -Wno-pass-failed)
+                      -fno-omit-frame-pointer -gline-tables-only -Wno-pass-failed)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

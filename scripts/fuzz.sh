@@ -32,7 +32,9 @@ RSS_MB=${FUZZ_RSS_MB:-2048}
 
 scripts/install-deps.sh
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -G Ninja -DAE_FUZZ=ON -DAE_BUILD_TESTS=OFF \
-  -DAE_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  -DAE_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -DNDEBUG" \
+  >/dev/null
 cmake --build "$BUILD" -j"${JOBS:-2}" --target fuzzers
 
 mapfile -t harnesses < <(cd "$BUILD/tests/fuzz" && ls -- *_fuzz | sort)

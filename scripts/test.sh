@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds everything, checks formatting and runs the
-# whole test suite: the fast subset first, then the slow one.
+# whole test suite: the fast subset first, then the slow one, then a short
+# fuzz pass (scripts/fuzz.sh: every reader's libFuzzer harness for
+# FUZZ_SECONDS each, default 5, about 2 minutes in all, after its own clang
+# build in build-fuzz).
 #
 #   scripts/test.sh              the above (what CI runs)
 #   scripts/test.sh --sanitize   an AddressSanitizer + UndefinedBehaviorSanitizer
@@ -30,6 +33,7 @@ if [ $# -gt 0 ]; then
   exit 2
 fi
 BUILD=${BUILD:-build}
+ROOT=$PWD
 scripts/install-deps.sh
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j"${JOBS:-2}"
@@ -37,3 +41,5 @@ scripts/check-format.sh
 cd "$BUILD"
 ctest -L fast --output-on-failure -j"${JOBS:-2}"
 ctest -LE fast --output-on-failure -j"${JOBS:-2}"
+cd "$ROOT"
+scripts/fuzz.sh "${FUZZ_SECONDS:-5}"

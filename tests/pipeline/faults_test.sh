@@ -116,7 +116,7 @@ kill_and_rerun() {
   rm -rf "$dir"
   "$CLI" "$@" --out "$dir" > /dev/null 2>&1 &
   local pid=$!
-  sleep "$(printf '0.%03d' "$delay")"
+  sleep "$(printf '%d.%03d' $((delay / 1000)) $((delay % 1000)))"
   kill -KILL "$pid" 2> /dev/null
   wait "$pid" 2> /dev/null
   # Killed: a folder whose results.json exists is whole (results.json is
