@@ -17,6 +17,7 @@
 
 #include "decoder/error.h"
 #include "decoder/input_limits.h"
+#include "decoder/json_parse.h"
 #include "decoder/npy.h"
 
 namespace ae {
@@ -215,15 +216,7 @@ NamedSequence ReadNpzSequence(const std::string& path, const CoefficientFileOpti
 
 NamedSequence ReadJsonSequence(const std::string& path) {
   const std::string text = ReadAll(path);
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) +
-                     "; NaN and Infinity are not JSON numbers)");
-  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
+  const json doc = ParseJsonFile(text, path, "NaN and Infinity are not JSON numbers");
   if (!doc.is_object()) throw InputError(path + ": expected a JSON object");
   for (const char* key : {"facsNames", "weightMat"})
     if (!doc.contains(key)) throw InputError(path + ": " + key + ": missing");

@@ -37,4 +37,13 @@ inline std::string FramePrefix(const std::string& context, long frame_index) {
   return frame_index >= 0 ? context + ": frame " + std::to_string(frame_index) : context;
 }
 
+// A library's message (OpenImageIO, OpenCV, tinyobjloader, ...) made fit for
+// one of ours: CR and LF become spaces, trailing spaces are dropped.
+inline std::string OneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
 }  // namespace ae

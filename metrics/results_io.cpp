@@ -12,6 +12,7 @@
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
 #include "decoder/input_limits.h"
+#include "decoder/json_parse.h"
 #include "decoder/npy.h"
 
 namespace ae {
@@ -440,14 +441,7 @@ Results ReadResults(const std::string& results_json) {
   CheckInputFile(results_json);
   std::ifstream in(results_json, std::ios::binary);
   if (!in) throw IoError(results_json + ": cannot open: " + std::strerror(errno));
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(results_json + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
-    throw InputError(results_json + ": not valid JSON: " + e.what());
-  }
+  const json doc = ParseJsonFile(in, results_json);
   const Reader r(results_json);
   const std::string schema = r.String(doc, "schema", "");
   if (schema != kSchema)

@@ -12,6 +12,7 @@
 
 #include "decoder/error.h"
 #include "decoder/input_limits.h"
+#include "decoder/json_parse.h"
 
 namespace ae {
 namespace {
@@ -55,14 +56,7 @@ Manifest ReadManifest(const std::string& path) {
   CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
+  const json doc = ParseJsonFile(in, path);
   auto str = [&](const json& o, const char* key, const std::string& where, bool required,
                  const std::string& fallback = "") -> std::string {
     if (!o.contains(key)) {

@@ -14,6 +14,7 @@
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
 #include "decoder/input_limits.h"
+#include "decoder/json_parse.h"
 #include "metrics/frame_record.h"
 
 namespace ae {
@@ -25,20 +26,14 @@ json ReadJson(const std::string& path) {
   CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  try {
-    json doc = json::parse(in);
-    if (!doc.is_object() || !doc.contains("schema") || doc["schema"] != "avatar-eval/results")
-      throw InputError(path + ": schema: expected 'avatar-eval/results'");
-    if (!doc.contains("version") || doc["version"] != 1)
-      throw InputError(
-          path + ": version = " + (doc.contains("version") ? doc["version"].dump() : "missing") +
-          ": this build reads version 1");
-    return doc;
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
+  json doc = ParseJsonFile(in, path);
+  if (!doc.is_object() || !doc.contains("schema") || doc["schema"] != "avatar-eval/results")
+    throw InputError(path + ": schema: expected 'avatar-eval/results'");
+  if (!doc.contains("version") || doc["version"] != 1)
+    throw InputError(
+        path + ": version = " + (doc.contains("version") ? doc["version"].dump() : "missing") +
+        ": this build reads version 1");
+  return doc;
 }
 
 std::string StringOr(const json& o, const char* key, const std::string& fallback) {

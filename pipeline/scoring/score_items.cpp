@@ -21,6 +21,7 @@
 #include "decoder/atomic_file.h"
 #include "decoder/error.h"
 #include "decoder/input_limits.h"
+#include "decoder/json_parse.h"
 #include "pipeline/batch/batch_progress.h"
 #include "pipeline/io/progress.h"
 #include "pipeline/io/sequence.h"
@@ -80,14 +81,7 @@ std::vector<ScoreItem> ReadScoreItems(const std::string& path) {
   CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the items file");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
-  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
+  const json doc = ParseJsonFile(in, path);
   // Not doc.value("schema", ""): it throws json::type_error for a non-string.
   if (!doc.is_object() || !doc.contains("schema") || doc["schema"] != kSchema)
     throw InputError(path + ": schema: expected \"" + kSchema + "\"");
