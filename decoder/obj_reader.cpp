@@ -11,18 +11,6 @@
 #include "decoder/input_limits.h"
 
 namespace ae {
-namespace {
-
-// tinyobjloader's multi-line messages as one line.
-std::string OneLine(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
-
-}  // namespace
-
 PolygonMesh ReadObjMesh(const std::string& path) {
   CheckInputFile(path);
   std::ifstream in(path, std::ios::binary);

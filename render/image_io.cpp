@@ -29,14 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Library messages may span lines; ours are one line.
-std::string OneLine(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
-}
-
 // A unique temporary name next to `path` (same directory, so rename is atomic).
 std::string TempPath(const std::string& path) {
   static std::atomic<unsigned> counter{0};

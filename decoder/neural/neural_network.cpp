@@ -20,12 +20,6 @@
 namespace ae {
 namespace {
 
-std::string OneLine(std::string m) {
-  std::replace(m.begin(), m.end(), '\n', ' ');
-  while (!m.empty() && m.back() == ' ') m.pop_back();
-  return m;
-}
-
 std::string ShapeOf(const cv::Mat& m) {
   std::string s = "(";
   for (int i = 0; i < m.dims; ++i) s += (i ? ", " : "") + std::to_string(m.size[i]);

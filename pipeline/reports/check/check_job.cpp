@@ -29,12 +29,6 @@ constexpr const char* kResultsSchema = "avatar-eval/results";
 constexpr const char* kTolerancesSchema = "avatar-eval/tolerances";
 constexpr int kVersion = 1;
 
-std::string OneLine(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
-
 // A JSON value for an error message, shortened.
 std::string Show(const Json& j) {
   std::string s = j.dump();
