@@ -150,19 +150,6 @@ bool ShowUnit(const std::string& unit) { return !unit.empty() && unit != "1"; }
 
 // ---- Markdown ----
 
-std::string MdEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|')
-      out += "\\|";
-    else if (c == '\n' || c == '\r')
-      out += ' ';
-    else
-      out += c;
-  }
-  return out;
-}
-
 std::string MdUnit(const std::string& unit) {
   return MdEscape(Replace(Replace(unit, "^2", "\u00b2"), "^3", "\u00b3"));
 }
@@ -342,6 +329,19 @@ std::string RenderTable(const std::vector<TableRow>& rows, const TableOptions& o
   if (options.format == "md") return RenderMarkdown(rows, columns, options);
   if (options.format == "latex") return RenderLatex(rows, columns, options);
   return RenderCsv(rows, columns, options);
+}
+
+std::string MdEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n' || c == '\r')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
 }
 
 }  // namespace ae

@@ -56,4 +56,8 @@ std::vector<std::string> RegionTableColumns(const std::vector<std::string>& regi
 // constraint).
 std::string RenderTable(const std::vector<TableRow>& rows, const TableOptions& options);
 
+// Text for one Markdown table cell (GitHub-flavoured): '|' escaped as "\|",
+// CR and LF as spaces, so the text cannot end or split the row.
+std::string MdEscape(const std::string& s);
+
 }  // namespace ae

@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include "metrics/table.h"
+
 namespace ae {
 namespace {
 
@@ -27,18 +29,7 @@ std::string Ci(const std::optional<std::pair<double, double>>& ci) {
 }
 
 // Markdown table cells: pipes and newlines would break the row.
-std::string Cell(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    if (c == '|')
-      out += "\\|";
-    else if (c == '\n' || c == '\r')
-      out += ' ';
-    else
-      out += c;
-  }
-  return out;
-}
+std::string Cell(const std::string& s) { return MdEscape(s); }
 
 std::string Code(const std::string& s) { return "`" + Cell(s) + "`"; }
 
