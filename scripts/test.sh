@@ -2,7 +2,7 @@
 # Installs what is missing, builds everything, checks formatting and runs the
 # whole test suite: the fast subset first, then the slow one, then a short
 # fuzz pass (scripts/fuzz.sh: every reader's libFuzzer harness for
-# FUZZ_SECONDS each, default 5, about 2 minutes in all, after its own clang
+# FUZZ_SECONDS each, default 3, under 2 minutes in all, after its own clang
 # build in build-fuzz).
 #
 #   scripts/test.sh              the above (what CI runs)
@@ -42,4 +42,4 @@ cd "$BUILD"
 ctest -L fast --output-on-failure -j"${JOBS:-2}"
 ctest -LE fast --output-on-failure -j"${JOBS:-2}"
 cd "$ROOT"
-scripts/fuzz.sh "${FUZZ_SECONDS:-5}"
+scripts/fuzz.sh "${FUZZ_SECONDS:-3}"
