@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -14,6 +15,13 @@
 
 namespace ae {
 namespace {
+
+// A value read from the file, for messages: whole numbers without a point.
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
 
 enum class Encoding { kAscii, kLittle, kBig };
 
@@ -241,7 +249,11 @@ PolygonMesh ReadPlyMesh(const std::string& path) {
           continue;
         }
         const double n = body.Read(p.count_type, where + " (count)");
-        if (n < 0) throw InputError(path + ": " + where + ": negative list count");
+        // An ASCII count may be any number: only a whole one that the rest
+        // of the file can hold (an item takes at least one byte) is a count.
+        if (!(n >= 0 && n <= static_cast<double>(data.size()) && n == std::floor(n)))
+          throw InputError(path + ": " + where + ": list count " + Number(n) +
+                           ": expected a whole number of items the file can hold");
         const bool keep = is_face && static_cast<int>(k) == indices;
         if (keep && n < 3)
           throw InputError(path + ": " + where + ": a face of " + std::to_string(n) +
@@ -249,10 +261,12 @@ PolygonMesh ReadPlyMesh(const std::string& path) {
         for (size_t j = 0; j < static_cast<size_t>(n); ++j) {
           const double v = body.Read(p.type, where + "[" + std::to_string(j) + "]");
           if (!keep) continue;
-          if (!have_vertex || v < 0 || v >= static_cast<double>(m.vertex_count()))
+          // Written so that NaN fails too; 2.5 is no vertex index either.
+          if (!have_vertex || !(v >= 0 && v < static_cast<double>(m.vertex_count())) ||
+              v != std::floor(v))
             throw InputError(path + ": " + where + "[" + std::to_string(j) + "]: vertex index " +
-                             std::to_string(static_cast<long long>(v)) + " outside [0, " +
-                             std::to_string(m.vertex_count()) + ")");
+                             Number(v) + " outside [0, " + std::to_string(m.vertex_count()) +
+                             ") or not whole");
           m.face_vertices.push_back(static_cast<uint32_t>(v));
         }
         if (keep) m.face_start.push_back(static_cast<uint32_t>(m.face_vertices.size()));

@@ -9,6 +9,7 @@
 #include "decoder/coefficient_file.h"
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
+#include "decoder/template_mesh.h"
 #include "decoder/texture_basis.h"
 #include "tests/fuzz_inputs.h"
 
@@ -84,6 +85,24 @@ TEST(DecoderFuzzRegressions, EveryKeptTextureBasisIsRefusedWithAnAeError) {
     for (int texture : {0, 1})
       EXPECT_NE(ReadRefusingOnlyWithAeError(path, [&] { ReadTextureBasis(path, a, texture); }), "")
           << path << " texture " << texture;
+}
+
+TEST(DecoderFuzzRegressions, PlyListCountsAndIndicesThatAreNoWholeNumbersAreRefused) {
+  // An ASCII face count of 5.67e116 was cast to size_t (undefined
+  // behaviour, UBSan); NaN counts and indices passed the range checks.
+  const std::string path =
+      std::string(AE_TEST_DATA_DIR) + "/fuzz/template_mesh/ascii_list_count_beyond_size_t.ply";
+  const std::string e = ReadRefusingOnlyWithAeError(path, [&] { LoadTemplateAvatar(path); });
+  EXPECT_NE(e.find(path + ": element face row 0, property vertex_indicesent: list count "
+                          "5.6666666666666668e+116: expected a whole number of items the file "
+                          "can hold"),
+            std::string::npos)
+      << e;
+}
+
+TEST(DecoderFuzzRegressions, EveryKeptTemplateMeshIsRefusedWithAnAeError) {
+  for (const std::string& path : FuzzInputs("template_mesh"))
+    EXPECT_NE(ReadRefusingOnlyWithAeError(path, [&] { LoadTemplateAvatar(path); }), "") << path;
 }
 
 }  // namespace
