@@ -1,5 +1,6 @@
 #include "decoder/ply_reader.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -209,6 +210,14 @@ PolygonMesh ReadPlyMesh(const std::string& path) {
   Body body(path, data, pos, enc);
   for (const Element& e : elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+    // Every value of a row takes at least one byte (binary) or character
+    // (ASCII): a count the rest of the file cannot hold is refused before
+    // anything that size is allocated.
+    const size_t rest = data.size() - std::min(data.size(), pos);
+    if (e.count > rest / std::max<size_t>(1, e.properties.size()))
+      throw InputError(path + ": element " + e.name + " " + std::to_string(e.count) + ": " +
+                       std::to_string(e.properties.size()) + " values per row, and the file has " +
+                       std::to_string(rest) + " bytes after its header");
     int xyz[3] = {-1, -1, -1};
     int indices = -1;
     for (size_t k = 0; k < e.properties.size(); ++k) {

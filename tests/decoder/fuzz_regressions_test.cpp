@@ -100,6 +100,17 @@ TEST(DecoderFuzzRegressions, PlyListCountsAndIndicesThatAreNoWholeNumbersAreRefu
       << e;
 }
 
+TEST(DecoderFuzzRegressions, PlyElementCountTheFileCannotHoldIsRefusedBeforeAllocating) {
+  // "element vertex 2777777777" in a file of a few hundred bytes: 66 GB of
+  // positions were allocated before a row was read (out of memory).
+  const std::string path =
+      std::string(AE_TEST_DATA_DIR) + "/fuzz/template_mesh/element_count_beyond_the_file.ply";
+  const std::string e = ReadRefusingOnlyWithAeError(path, [&] { LoadTemplateAvatar(path); });
+  EXPECT_NE(e.find(path + ": element vertex 2777777777: 3 values per row, and the file has "),
+            std::string::npos)
+      << e;
+}
+
 TEST(DecoderFuzzRegressions, EveryKeptTemplateMeshIsRefusedWithAnAeError) {
   for (const std::string& path : FuzzInputs("template_mesh"))
     EXPECT_NE(ReadRefusingOnlyWithAeError(path, [&] { LoadTemplateAvatar(path); }), "") << path;
