@@ -72,7 +72,7 @@ add_dependencies(neural_benchmark avatars landmark_model)
 add_test(NAME ci_recipe_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci_recipe_test.sh ${PROJECT_SOURCE_DIR}
           ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/ci_recipe)
-set_tests_properties(ci_recipe_test PROPERTIES LABELS slow TIMEOUT 1800)
+set_tests_properties(ci_recipe_test PROPERTIES LABELS slow TIMEOUT 1800 COST 240)
 
 # The batch manifest and `avatar-eval plan` (small temp manifests, no renders).
 ae_add_test(NAME manifest_test SOURCES manifest_test.cpp LIBS ae_pipeline)
@@ -93,7 +93,9 @@ add_test(NAME faults_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.sh $<TARGET_FILE:avatar-eval>
           ${PROJECT_SOURCE_DIR}/Makefile.eval ${AE_ASSET_BUILD_DIR}/demo/manifest.json
           ${CMAKE_CURRENT_BINARY_DIR}/tmp/faults)
-set_tests_properties(faults_test PROPERTIES LABELS slow TIMEOUT 1500)
+# COST: the longest slow tests start first, so that ctest -j2 does not end
+# with one of them running alone (about 500 s and 240 s on 2 cores).
+set_tests_properties(faults_test PROPERTIES LABELS slow TIMEOUT 1500 COST 500)
 
 # Makefile.eval `slurm` on a single-node Slurm cluster the test starts
 # (munge, slurmctld, slurmd): byte-identical to the local run, also after a
