@@ -33,8 +33,9 @@ trap cleanup EXIT
 rm -rf "$TMP"
 mkdir -p "$TMP" && cd "$TMP" || fail "$TMP: cannot create"
 
-# A score of 30 frames, oracle (the faults are about files, not pixels).
-SCORE=(score --gt "$GT" --pred "$PRED" --frames 600:630 --detector oracle --bootstrap 100
+# A score of 12 frames, oracle (the faults are about files, not pixels; a run
+# still loads, decodes, scores and writes, and loading is most of its time).
+SCORE=(score --gt "$GT" --pred "$PRED" --frames 600:612 --detector oracle --bootstrap 100
   --threads 1)
 
 # One-line error naming $2 (a path), non-zero exit; $1 = the stderr file.
