@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "assets/arkit.h"
 #include "decoder/coefficient_file.h"
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "decoder/template_mesh.h"
 #include "decoder/texture_basis.h"
+#include "tests/fuzz/decoder/texture_basis_avatar.h"
 #include "tests/fuzz_inputs.h"
 
 namespace ae {
@@ -52,18 +52,7 @@ TEST(DecoderFuzzRegressions, EveryKeptCoefficientFileIsRefusedWithAnAeError) {
     }
 }
 
-// The avatar of the texture_basis harness: ARKit names, texture 0 not loaded
-// (the file's display window is its size), texture 1 16 x 16.
-Avatar TextureBasisAvatar() {
-  Avatar a;
-  a.coefficient_names = assets::ArkitNames();
-  a.textures.resize(2);
-  a.textures[0].name = "unloaded";
-  a.textures[1].name = "loaded";
-  a.textures[1].width = a.textures[1].height = 16;
-  a.textures[1].data.assign(16 * 16 * 3, 0.5f);
-  return a;
-}
+using fuzz::TextureBasisAvatar;
 
 TEST(DecoderFuzzRegressions, ChannelListLongerThanItsDeclaredSizeIsRefused) {
   // The channels attribute declares 55 bytes but its list runs on past them
