@@ -72,9 +72,16 @@ glm::vec3 ClosestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const g
     *bary = {1, 0, 0};
     return a;
   }
-  const float v = vb / sum, w = vc / sum;
-  *bary = {1 - v - w, v, w};
-  return a + ab * v + ac * w;
+  // Inside the face every weight is >= 0 in exact arithmetic; rounding can
+  // leave one at -1e-15 near an edge, which an anchors file may not hold
+  // (landmarks/anchors.h): clamp and renormalise.
+  glm::vec3 u(1 - vb / sum - vc / sum, vb / sum, vc / sum);
+  if (u.x < 0 || u.y < 0 || u.z < 0) {
+    u = glm::max(u, glm::vec3(0.0f));
+    u /= u.x + u.y + u.z;
+  }
+  *bary = u;
+  return a + ab * u.y + ac * u.z;
 }
 
 struct MeshClosestPoint::Impl {

@@ -57,8 +57,8 @@ class MeshClosestPoint {
   std::unique_ptr<Impl> impl_;
 };
 
-// The closest point of triangle (a, b, c) to p with its barycentric weights
-// (Ericson, Real-Time Collision Detection, 5.1.5).
+// The closest point of triangle (a, b, c) to p with its barycentric weights,
+// each >= 0, summing to 1 (Ericson, Real-Time Collision Detection, 5.1.5).
 glm::vec3 ClosestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
                                  const glm::vec3& c, glm::vec3* barycentric);
 

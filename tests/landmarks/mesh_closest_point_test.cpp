@@ -1,6 +1,7 @@
 // MeshClosestPoint: the k-d tree query is exact (equal to testing every
 // triangle), also with a few large triangles among small ones; the point
 // is the barycentric mix it reports; errors name the mesh.
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -50,6 +51,29 @@ TEST(MeshClosestPoint, ClosestPointOnTriangleRegions) {
   EXPECT_EQ(w, glm::vec3(1, 0, 0));
   EXPECT_EQ(ClosestPointOnTriangle({0.5f, -3, 1}, a, b, c, &w), glm::vec3(0.5f, 0, 0));
   EXPECT_EQ(w, glm::vec3(0.5f, 0.5f, 0));
+}
+
+// Weights are never negative, even where rounding takes the interior formula
+// below zero: points just inside the face next to a corner get 1 - v - w =
+// -3e-9 from v = 1 (6% of these points before the clamp). `anchor` on amara
+// itself wrote such a weight, and its own anchors reader refused it.
+TEST(MeshClosestPoint, WeightsAreNonNegativeNearCorners) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int t = 0; t < 500; ++t) {
+    const glm::vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng));
+    for (int k = 0; k < 200; ++k) {
+      const float e = std::pow(10.0f, -3 - 5 * (0.5f + 0.5f * u(rng)));
+      const float f = e * (0.5f + 0.5f * u(rng));
+      const glm::vec3 p = b + 0.5f * e * glm::normalize(a - b) + 0.5f * f * glm::normalize(c - b) +
+                          0.01f * u(rng) * glm::cross(b - a, c - a);
+      glm::vec3 w;
+      ClosestPointOnTriangle(p, a, b, c, &w);
+      ASSERT_TRUE(w.x >= 0 && w.y >= 0 && w.z >= 0)
+          << "triangle " << t << " point " << k << ": " << w.x << " " << w.y << " " << w.z;
+      ASSERT_NEAR(w.x + w.y + w.z, 1.0f, 1e-6f);
+    }
+  }
 }
 
 TEST(MeshClosestPoint, FilterAndErrors) {
