@@ -95,6 +95,9 @@ void AddRenderSetOptions(CLI::App* app, ae::RenderSetOptions* o, std::string* mi
       ->capture_default_str();
   app->add_option("--expression-seed", o->expression_seed, "Expression sampler seed")
       ->capture_default_str();
+  app->add_option("--expressions", o->expressions,
+                  "Coefficient file whose rows to render instead of the mix (frame f = row f; "
+                  "a neural avatar's codes)");
   app->add_option("--jitter-seed", o->jitter_seed, "Pose/lighting (and crop) jitter seed")
       ->capture_default_str();
 }
@@ -215,7 +218,9 @@ int main(int argc, char** argv) {
                       "Folder of PNG/EXR renders to run the image detector on, in name order");
   lmk_cmd->add_option("--detector", lmk.detector, "image (OpenCV, from pixels) or oracle")
       ->capture_default_str();
-  lmk_cmd->add_option("--model", lmk.model, "Image landmark model (default: the installed one)");
+  lmk_cmd->add_option(
+      "--model", lmk.model,
+      "Image landmark model (default: NAME.kazemi.dat beside the avatar, else the installed one)");
   lmk_cmd->add_flag("--refine", lmk_refine,
                     "Ceres shape-model refinement after the image detector");
   lmk_cmd->add_flag("--no-refine", lmk_no_refine, "No Ceres refinement (the default)");
@@ -287,7 +292,9 @@ int main(int argc, char** argv) {
   bool bench_no_cnn = false;
   CLI::App* bench_cmd = app.add_subcommand(
       "bench-landmarks", "Image landmarks vs the oracle on held-out renders: the issue-4 table");
-  bench_cmd->add_option("--model", bench.model, "Model (default: the installed one)");
+  bench_cmd->add_option(
+      "--model", bench.model,
+      "Model (default: NAME.kazemi.dat beside the first avatar, else the installed one)");
   bench_cmd->add_option("--frames-per-avatar", bench.set.frames_per_avatar, "Renders per avatar")
       ->capture_default_str();
   bench_cmd->add_option("--avatars", bench.set.avatars, "Avatars to render (repeatable)")
@@ -304,6 +311,9 @@ int main(int argc, char** argv) {
       ->add_option("--jitter-seed", bench.set.jitter_seed,
                    "Pose/lighting jitter seed of plausible (random + 1, realistic + 2)")
       ->capture_default_str();
+  bench_cmd->add_option("--expressions", bench.set.expressions,
+                        "Coefficient file whose rows to bench instead of the distributions "
+                        "(frame f = row f; a neural avatar's codes)");
   bench_cmd->add_option("--passes", bench.passes, "Facemark passes (1 or 2)")
       ->capture_default_str();
   bench_cmd->add_flag("--no-parts", bench_no_parts, "Without the second-stage part models");
@@ -358,8 +368,9 @@ int main(int argc, char** argv) {
   score_cmd->add_flag("--shadows", score.render.shadows, "Trace shadow rays");
   score_cmd->add_option("--detector", score.detector, "image (OpenCV on the renders) or oracle")
       ->capture_default_str();
-  score_cmd->add_option("--landmark-model", score.landmark_model,
-                        "Landmark model (default: the installed one)");
+  score_cmd->add_option(
+      "--landmark-model", score.landmark_model,
+      "Landmark model (default: NAME.kazemi.dat beside the avatar, else the installed one)");
   score_cmd->add_flag("--refine", score_refine,
                       "Ceres shape-model refinement after the image detector");
   score_cmd->add_flag("--no-refine", score_no_refine, "No Ceres refinement (the default)");
@@ -557,8 +568,9 @@ int main(int argc, char** argv) {
   video_cmd->add_option("--frames", video.frames, "Half-open input frame range A:B (default: all)");
   video_cmd->add_option("--detector", video.detector, "oracle or image (OpenCV on the renders)")
       ->capture_default_str();
-  video_cmd->add_option("--landmark-model", video.landmark_model,
-                        "Image landmark model (default: the installed one)");
+  video_cmd->add_option(
+      "--landmark-model", video.landmark_model,
+      "Image landmark model (default: NAME.kazemi.dat beside the avatar, else the installed one)");
   video_cmd->add_flag("--refine", video_refine,
                       "Ceres shape-model refinement after the image detector");
   video_cmd->add_flag("--no-refine", video_no_refine, "No Ceres refinement (the default)");
@@ -641,7 +653,7 @@ int main(int argc, char** argv) {
       train.mirror = !train_no_mirror;
       train.set.mix = ae::ParseDistributionMix(train_mix, "--mix");
       const ae::TrainLandmarksResult r = ae::RunTrainLandmarksJob(train);
-      std::string per;
+      std::string per = train.set.expressions.empty() ? "" : "rows of " + train.set.expressions;
       for (const auto& [d, n] : r.renders_per_distribution)
         per +=
             (per.empty() ? "" : ", ") + std::to_string(n) + " " + ae::ExpressionDistributionName(d);

@@ -115,7 +115,8 @@ const BenchDistribution& BenchLandmarksResult::Of(ExpressionDistribution d) cons
 BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   if (std::string p = o.Validate(); !p.empty()) throw UsageError(p);
   using Clock = std::chrono::steady_clock;
-  const std::string model = o.model.empty() ? DefaultLandmarkModelPath() : o.model;
+  const std::string model =
+      o.model.empty() ? LandmarkModelFor(ResolveAvatar(o.set.avatars.at(0))) : o.model;
   // The first avatar's scheme; the render set resolves every avatar's
   // anchors with the same options (and the regions must match it).
   LandmarkScheme scheme;
@@ -148,20 +149,27 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   };
   std::vector<float> det, ref;
   std::vector<uint8_t> all_visible;  // the image detector reports every point
-  const long total =
-      static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size() * o.distributions.size();
+  const bool from_file = !o.set.expressions.empty();
+  const size_t passes = from_file ? 1 : o.distributions.size();
+  const long total = static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size() * passes;
   long done = 0;
   std::unique_ptr<Progress> progress;
   if (!o.quiet) progress = std::make_unique<Progress>("bench-landmarks", total);
-  for (const ExpressionDistribution dist : o.distributions) {
-    const uint64_t k = static_cast<uint64_t>(dist);
+  for (size_t pass = 0; pass < passes; ++pass) {
     RenderSetOptions set = o.set;
-    set.mix = {{dist, 1.0}};
-    set.expression_seed = o.set.expression_seed + k;
-    set.jitter_seed = o.set.jitter_seed + k;
     BenchDistribution bd;
-    bd.distribution = dist;
-    bd.expression_seed = set.expression_seed;
+    if (from_file) {
+      bd.name = "rows of " + o.set.expressions;
+    } else {
+      const ExpressionDistribution dist = o.distributions[pass];
+      const uint64_t k = static_cast<uint64_t>(dist);
+      set.mix = {{dist, 1.0}};
+      set.expression_seed = o.set.expression_seed + k;
+      set.jitter_seed = o.set.jitter_seed + k;
+      bd.distribution = dist;
+      bd.name = ExpressionDistributionName(dist);
+      bd.expression_seed = set.expression_seed;
+    }
     bd.jitter_seed = set.jitter_seed;
     Acc acc[2];
     std::vector<std::array<Acc, 2>> avatar_acc(set.avatars.size());
@@ -246,17 +254,15 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   std::string t;
   std::string dist_names;
   for (const BenchDistribution& bd : res.distributions)
-    dist_names +=
-        (dist_names.empty() ? "" : ", ") + std::string(ExpressionDistributionName(bd.distribution));
+    dist_names += (dist_names.empty() ? "" : ", ") + bd.name;
   t += "bench-landmarks: model " + detector.model_hash() + ", evaluator " + o.evaluator + ", " +
        std::to_string(o.set.avatars.size()) + " identities x " +
        std::to_string(o.set.frames_per_avatar) + " held-out renders per distribution (" +
        dist_names + ")\n";
   for (const BenchDistribution& bd : res.distributions) {
-    t += "\n## " + std::string(ExpressionDistributionName(bd.distribution)) + ": " +
-         std::to_string(bd.frames) + " renders (expression seed " +
-         std::to_string(bd.expression_seed) + ", jitter seed " + std::to_string(bd.jitter_seed) +
-         ")\n\n";
+    t += "\n## " + bd.name + ": " + std::to_string(bd.frames) + " renders (" +
+         (from_file ? "" : "expression seed " + std::to_string(bd.expression_seed) + ", ") +
+         "jitter seed " + std::to_string(bd.jitter_seed) + ")\n\n";
     t += "face found: " + std::to_string(bd.found) + " / " + std::to_string(bd.frames) + " = " +
          Fmt("%.2f%%", 100.0 * bd.found / std::max<long>(1, bd.frames)) + " (target >= 99%)\n";
     t += "oracle lip closure: " + std::to_string(bd.oracle_closed) + " closed / " +
@@ -289,7 +295,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
   t += header({"distribution", "detector"}, {"closure F1", "oracle closed", "face found"});
   for (const BenchDistribution& bd : res.distributions) {
     for (const auto& b : bd.variants) {
-      t += "| " + std::string(ExpressionDistributionName(bd.distribution)) + " | " + b.name;
+      t += "| " + bd.name + " | " + b.name;
       for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
       t += " | " + Fmt("%.3f", b.closure_f1) + " | " +
            Fmt("%.1f%%", 100.0 * bd.oracle_closed / std::max<long>(1, bd.frames)) + " | " +
@@ -302,8 +308,7 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
     for (const BenchDistribution& bd : res.distributions)
       for (size_t a = 0; a < bd.per_avatar.size(); ++a)
         for (const auto& b : bd.per_avatar[a]) {
-          t += "| " + std::string(ExpressionDistributionName(bd.distribution)) + " | " +
-               o.set.avatars[a] + " | " + b.name;
+          t += "| " + bd.name + " | " + o.set.avatars[a] + " | " + b.name;
           for (const auto& reg : names) t += " | " + Fmt("%.2f", b.rmse.at(reg));
           t += " | " + Fmt("%.3f", b.closure_f1) + " |\n";
         }

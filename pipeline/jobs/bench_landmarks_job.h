@@ -37,9 +37,11 @@ struct BenchLandmarksOptions {
     s.jitter_seed = 2002;
     return s;
   }();
-  // Benched one after the other, in this order; no distribution twice.
+  // Benched one after the other, in this order; no distribution twice. Not
+  // used with set.expressions: its rows are one pass (jitter seed
+  // set.jitter_seed).
   std::vector<ExpressionDistribution> distributions = AllExpressionDistributions();
-  std::string model;  // empty = DefaultLandmarkModelPath()
+  std::string model;  // empty = LandmarkModelFor(the first avatar)
   FaceFinderOptions face;
   int passes = 2;                    // DetectorOptions::passes
   bool parts = true;                 // use the part models installed beside the model
@@ -61,9 +63,10 @@ struct BenchVariant {
   double ms_per_frame = 0;  // detection (+ refinement), one thread
 };
 
-// The bench of one distribution.
+// The bench of one distribution (or of the rows of set.expressions).
 struct BenchDistribution {
   ExpressionDistribution distribution = ExpressionDistribution::kPlausible;
+  std::string name;  // the distribution's name, or "rows of FILE"
   uint64_t expression_seed = 0, jitter_seed = 0;
   long frames = 0;
   long found = 0;

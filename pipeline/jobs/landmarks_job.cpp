@@ -42,6 +42,14 @@ std::vector<std::string> ImageFiles(const std::string& dir) {
 
 std::string DefaultLandmarkModelPath() { return AssetDir() + "/landmarks/kazemi100.dat"; }
 
+std::string LandmarkModelFor(const std::string& avatar_path) {
+  namespace fs = std::filesystem;
+  const fs::path p(avatar_path);
+  const fs::path beside = p.parent_path() / (p.stem().string() + ".kazemi.dat");
+  std::error_code ec;
+  return fs::is_regular_file(beside, ec) ? beside.string() : DefaultLandmarkModelPath();
+}
+
 std::vector<PartModel> InstalledPartModels(const std::string& model, const LandmarkScheme& scheme) {
   std::vector<PartModel> parts;
   for (const std::string& region : scheme.regions) {
@@ -89,7 +97,7 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
   std::unique_ptr<LandmarkDetector> detector;
   ShapeModel shape_model;
   LandmarksInfo info;
-  const std::string model = o.model.empty() ? DefaultLandmarkModelPath() : o.model;
+  std::string model = o.model.empty() ? DefaultLandmarkModelPath() : o.model;
   // Made once the scheme is known (part models index it).
   // `avatar_path` empty: existing images, no avatar to check the model for.
   std::string model_warning;
@@ -98,6 +106,7 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
       info.detector = "oracle";
       return;
     }
+    if (o.model.empty() && !avatar_path.empty()) model = LandmarkModelFor(avatar_path);
     if (!avatar_path.empty())
       model_warning = CheckLandmarkModelFor(model, !o.model.empty(), avatar_path, sch.name);
     DetectorOptions d;

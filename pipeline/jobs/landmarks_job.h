@@ -24,6 +24,13 @@ namespace ae {
 // same path + ".shape.npy".
 std::string DefaultLandmarkModelPath();
 
+// The image landmark model an avatar uses when none is named: STEM.kazemi.dat
+// beside the avatar file (a .gltf/.glb, a neural descriptor .json or a
+// template mesh; e.g. the neural demo avatar's amara_dam.kazemi.dat) when it
+// exists, else DefaultLandmarkModelPath(). Either way its provenance is
+// checked against the avatar (pipeline/scoring/model_provenance.h).
+std::string LandmarkModelFor(const std::string& avatar_path);
+
 // The part models installed beside `model` (MODEL.mouth.dat, MODEL.eyes.dat,
 // ... for the scheme's regions, when the file exists), with their indices.
 std::vector<PartModel> InstalledPartModels(const std::string& model, const LandmarkScheme& scheme);
@@ -50,7 +57,7 @@ struct LandmarksJobOptions {
   std::string images;
 
   std::string detector = "image";  // "image" (OpenCV, from pixels) or "oracle" (projected mesh)
-  std::string model;               // empty = DefaultLandmarkModelPath()
+  std::string model;               // empty = LandmarkModelFor(the avatar)
   // Ceres shape-model refinement after the facemark, image detector only.
   // Off by default: with the model trained on the three-distribution mix it
   // raises the RMSE of eyes, nose and all on every bench distribution

@@ -20,6 +20,7 @@
 #include "landmarks/scheme.h"
 #include "landmarks/shape_model.h"
 #include "pipeline/io/progress.h"
+#include "pipeline/io/sequence.h"
 #include "pipeline/scoring/model_provenance.h"
 
 namespace ae {
@@ -115,12 +116,19 @@ void ForEachLabelledRender(const RenderSetOptions& o,
       throw UsageError(path +
                        ": a template mesh (coefficients are vertex positions) cannot be "
                        "sampled: training and bench renders drive morph-target weights");
-    if (avatar.coefficient_kind == CoefficientKind::kNeural)
+    if (avatar.coefficient_kind == CoefficientKind::kNeural && o.expressions.empty())
       throw UsageError(path +
                        ": a neural avatar's latent codes cannot be sampled from the ARKit "
-                       "expression distributions training and bench renders use; train on "
-                       "the glTF identity it was fitted to and pass that model as "
-                       "--landmark-model");
+                       "expression distributions; pass --expressions with codes to render "
+                       "(ARKit expressions encoded into its code space, "
+                       "assets/neural/README.md)");
+    NpyArray rows;
+    if (!o.expressions.empty()) {
+      rows = LoadSequenceFor(o.expressions, avatar);
+      if (rows.shape[0] < static_cast<size_t>(o.frames_per_avatar))
+        throw UsageError("--frames-per-avatar = " + std::to_string(o.frames_per_avatar) + ": " +
+                         o.expressions + " has only " + std::to_string(rows.shape[0]) + " frames");
+    }
     const LandmarkScheme scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
     const int L = scheme.size();
     ExpressionSampler jitter(Mix(o.jitter_seed, a));
@@ -164,13 +172,18 @@ void ForEachLabelledRender(const RenderSetOptions& o,
     std::vector<float> xy(2 * L);
     std::vector<uint8_t> vis(L);
     for (int f = 0; f < o.frames_per_avatar; ++f) {
-      size_t which = 0;
-      while (o.mix[which].first != plan[f]) ++which;
-      const std::vector<float> e = samplers[which].Next();
-      // Expressions name the 52 ARKit coefficients; an avatar with other
-      // coefficients gets those that match by position.
-      std::fill(weights.begin(), weights.end(), 0.0f);
-      for (size_t c = 0; c < e.size() && c < weights.size(); ++c) weights[c] = e[c];
+      if (!rows.data.empty()) {
+        std::copy_n(&rows.data[static_cast<size_t>(f) * weights.size()], weights.size(),
+                    weights.begin());
+      } else {
+        size_t which = 0;
+        while (o.mix[which].first != plan[f]) ++which;
+        const std::vector<float> e = samplers[which].Next();
+        // Expressions name the 52 ARKit coefficients; an avatar with other
+        // coefficients gets those that match by position.
+        std::fill(weights.begin(), weights.end(), 0.0f);
+        for (size_t c = 0; c < e.size() && c < weights.size(); ++c) weights[c] = e[c];
+      }
       decoder.Decode(weights.data(), weights.size(), &frame, path, f);
       const glm::mat3 r = SmallRotation(jitter, o.jitter.rotation_deg);
       const float tm = static_cast<float>(o.jitter.translation_mm * 1e-3);
@@ -182,7 +195,8 @@ void ForEachLabelledRender(const RenderSetOptions& o,
       Renderer& renderer = *renderers[f % renderers.size()];
       renderer.Render(frame, &image);
       ProjectOracle(avatar, frame, renderer, xy.data(), vis.data());
-      LabelledRender lr{static_cast<int>(a), f, plan[f], &image, xy.data(), vis.data(), L, &scheme};
+      LabelledRender lr{static_cast<int>(a), f, plan[f], !rows.data.empty(), &image, xy.data(),
+                        vis.data(),          L, &scheme};
       fn(lr);
     }
   }
@@ -211,8 +225,12 @@ std::string TrainLandmarksRecipe(const TrainLandmarksOptions& o) {
   if (!o.set.anchors.anchors.empty()) r += " --anchors " + o.set.anchors.anchors;
   if (!o.set.anchors.scheme.empty()) r += " --scheme " + o.set.anchors.scheme;
   r += " --frames-per-avatar " + std::to_string(o.set.frames_per_avatar);
-  r += " --mix " + FormatDistributionMix(o.set.mix);
-  r += " --expression-seed " + std::to_string(o.set.expression_seed);
+  if (!o.set.expressions.empty()) {
+    r += " --expressions " + o.set.expressions;
+  } else {
+    r += " --mix " + FormatDistributionMix(o.set.mix);
+    r += " --expression-seed " + std::to_string(o.set.expression_seed);
+  }
   r += " --jitter-seed " + std::to_string(o.set.jitter_seed);
   r += " --trees " + std::to_string(o.train.trees);
   r += " --cascades " + std::to_string(o.train.cascades);
@@ -261,7 +279,8 @@ TrainLandmarksResult RunTrainLandmarksJob(const TrainLandmarksOptions& o) {
   Image flipped;
   std::vector<float> flipped_xy;
   TrainLandmarksResult result;
-  for (const auto& m : o.set.mix) result.renders_per_distribution.emplace_back(m.first, 0);
+  if (o.set.expressions.empty())
+    for (const auto& m : o.set.mix) result.renders_per_distribution.emplace_back(m.first, 0);
   const long total = static_cast<long>(o.set.frames_per_avatar) * o.set.avatars.size();
   {
     std::unique_ptr<Progress> progress;

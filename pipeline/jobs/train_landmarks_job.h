@@ -57,6 +57,14 @@ struct RenderSetOptions {
                          {ExpressionDistribution::kRandom, 0.3},
                          {ExpressionDistribution::kRealistic, 0.3}};
   uint64_t expression_seed = 1;
+  // A coefficient file (.npy/.npz/.csv/.json, pipeline/io/sequence.h) whose
+  // rows are rendered instead of drawing from `mix`: frame f of every avatar
+  // renders row f, so frames_per_avatar must not exceed its frame count, and
+  // its columns map onto each avatar as `score` maps a prediction. The way to
+  // train for a neural avatar, whose latent codes no ARKit distribution
+  // draws (encode expressions into its code space first:
+  // assets/neural/README.md). Empty = the mix.
+  std::string expressions;
   uint64_t jitter_seed = 2;
   JitterOptions jitter;
   // 960x640 by default. Training and the bench read colour only (the oracle's
@@ -74,8 +82,10 @@ struct RenderSetOptions {
 struct LabelledRender {
   int avatar = 0;  // index into RenderSetOptions::avatars
   int frame = 0;   // 0 .. frames_per_avatar-1
-  // The distribution the frame's expression was drawn from (options.mix).
+  // The distribution the frame's expression was drawn from (options.mix);
+  // meaningless with RenderSetOptions::expressions (from_file is set).
   ExpressionDistribution distribution = ExpressionDistribution::kPlausible;
+  bool from_file = false;
   const Image* image;                // the render (colour; AOVs as RenderSetOptions::render)
   const float* oracle_xy;            // L (x, y) pixels
   const uint8_t* oracle_visibility;  // L flags
@@ -131,7 +141,8 @@ struct TrainLandmarksResult {
   std::vector<std::string> part_model_paths;
   std::string provenance_path;  // MODEL.json (pipeline/scoring/model_provenance.h)
   long model_bytes = 0;
-  // (distribution, renders), in the mix's order.
+  // (distribution, renders), in the mix's order; empty with
+  // RenderSetOptions::expressions.
   std::vector<std::pair<ExpressionDistribution, int>> renders_per_distribution;
 };
 

@@ -38,7 +38,7 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
   m.refine_options = refine_options;
   if (detector != "image") return m;
   m.image = true;
-  const std::string path = model.empty() ? DefaultLandmarkModelPath() : model;
+  const std::string path = model.empty() ? LandmarkModelFor(avatar_path) : model;
   m.warning = CheckLandmarkModelFor(path, !model.empty(), avatar_path, scheme.name);
   m.detector.model = path;
   try {

@@ -43,7 +43,7 @@ struct LandmarkMethod {
   std::string warning;
 };
 
-// `detector` is "image" or "oracle"; `model` empty = DefaultLandmarkModelPath().
+// `detector` is "image" or "oracle"; `model` empty = LandmarkModelFor(avatar_path).
 // Checks that the model was trained for the avatar at `avatar_path` and the
 // scheme (pipeline/scoring/model_provenance.h; a non-empty `model` is the user's
 // explicit choice: a mismatch warns instead), then loads it once to check its

@@ -134,10 +134,12 @@ std::optional<LandmarkModelProvenance> ReadLandmarkModelProvenance(const std::st
 
 std::string CheckLandmarkModelFor(const std::string& model, bool explicit_model,
                                   const std::string& avatar_path, const std::string& scheme) {
-  const std::string stem = fs::path(avatar_path).stem().string();
+  const fs::path a(avatar_path);
+  const std::string beside = (a.parent_path() / (a.stem().string() + ".kazemi.dat")).string();
+  const bool neural = a.extension() == ".json";
   const std::string train = "train one with `avatar-eval train-landmarks --avatars " + avatar_path +
-                            " --out " + stem + ".dat` and pass it as --model, " +
-                            "or use --detector oracle";
+                            (neural ? " --expressions CODES.npy" : "") + " --out " + beside +
+                            "` (used by default there), or use --detector oracle";
   const std::optional<LandmarkModelProvenance> p = ReadLandmarkModelProvenance(model);
   if (!p) {
     if (explicit_model)

@@ -55,7 +55,7 @@ struct ScoreJobOptions {
   bool trim = false;
 
   std::string detector = "image";  // "image" (OpenCV on the renders) or "oracle"
-  std::string landmark_model;      // empty = DefaultLandmarkModelPath()
+  std::string landmark_model;      // empty = LandmarkModelFor(avatar)
   bool refine = false;             // Ceres shape refinement (image detector)
   // --full-frames: render every pixel of a frame before the image detector
   // runs, instead of tracing only the blocks it reads. Same landmarks, bit
