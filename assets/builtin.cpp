@@ -9,6 +9,8 @@ namespace ae {
 
 std::vector<std::string> BuiltinAvatarNames() { return {"amara", "kenji", "lukas"}; }
 
+std::vector<std::string> BuiltinNeuralAvatarNames() { return {"amara_dam"}; }
+
 std::string AssetDir() {
   const char* env = std::getenv("AVATAR_EVAL_ASSET_DIR");
   if (env != nullptr && env[0] != '\0') return env;
@@ -29,6 +31,17 @@ std::string ResolveAvatar(const std::string& name_or_path) {
                     n + "/");
     return p.string();
   }
+  for (const std::string& n : BuiltinNeuralAvatarNames()) {
+    if (n != wanted) continue;
+    const fs::path p = fs::path(AssetDir()) / "neural" / n / (n + ".json");
+    if (!fs::is_regular_file(p))
+      throw IoError("built-in neural avatar '" + n + "': " + p.string() +
+                    " not found: build the `neural_avatar` target (cmake --build <build> "
+                    "--target neural_avatar) or set AVATAR_EVAL_ASSET_DIR to a folder holding "
+                    "neural/" +
+                    n + "/");
+    return p.string();
+  }
   std::error_code ec;
   if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
   const std::string ext = fs::path(name_or_path).extension().string();
@@ -36,6 +49,7 @@ std::string ResolveAvatar(const std::string& name_or_path) {
     throw IoError(name_or_path + ": avatar file not found");
   std::string list;
   for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  for (const std::string& n : BuiltinNeuralAvatarNames()) list += ", " + n + " (neural)";
   throw InputError("avatar '" + name_or_path + "': not a built-in avatar (" + list +
                    ") and no such file");
 }
