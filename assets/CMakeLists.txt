@@ -122,6 +122,46 @@ foreach(f ${AE_LANDMARK_MODEL_FILES})
 endforeach()
 ae_generated_target(landmark_model landmarks ${AE_LANDMARK_MODEL_OUTPUTS})
 
+# The neural demo avatar (assets/neural/README.md). Its template is amara
+# simplified by gltfpack (meshoptimizer: -si 0.12 keeps ~12% of the
+# triangles, -noq keeps the kept vertices' positions bit for bit, -km the
+# material names), generated here and hash-checked like every generated file,
+# because the committed decoder's vertex indices refer to its vertex order.
+# The decoder, its vertex list, anchors, codes and landmark model are
+# committed in assets/neural/amara_dam/ (training takes longer than a set-up
+# should) and installed beside it.
+find_program(AE_GLTFPACK gltfpack REQUIRED)
+set(AE_DAM_SRC ${CMAKE_CURRENT_SOURCE_DIR}/neural/amara_dam)
+set(AE_DAM_DIR ${AE_ASSET_BUILD_DIR}/neural/amara_dam)
+set(AE_DAM_TEMPLATE ${AE_DAM_DIR}/amara_dam.gltf ${AE_DAM_DIR}/amara_dam.bin
+    ${AE_DAM_DIR}/amara_albedo.png)
+add_custom_command(
+  OUTPUT ${AE_DAM_TEMPLATE}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${AE_DAM_DIR}
+  COMMAND ${AE_GLTFPACK} -i ${AE_ASSET_BUILD_DIR}/avatars/amara/amara.gltf
+          -o ${AE_DAM_DIR}/amara_dam.gltf -si 0.12 -noq -km
+  COMMAND ${CMAKE_COMMAND} -E copy ${AE_ASSET_BUILD_DIR}/avatars/amara/amara_albedo.png
+          ${AE_DAM_DIR}/amara_albedo.png
+  DEPENDS ${AE_ASSET_BUILD_DIR}/avatars/amara/amara.gltf
+          ${AE_ASSET_BUILD_DIR}/avatars/amara/amara.bin
+          ${AE_ASSET_BUILD_DIR}/avatars/amara/amara_albedo.png
+  COMMENT "Simplifying amara with gltfpack into the neural demo avatar's template"
+  VERBATIM)
+set(AE_DAM_FILES amara_dam.json amara_dam.onnx amara_dam.moving.npy amara_dam.anchors.json
+    amara_dam.kazemi.dat amara_dam.kazemi.dat.mouth.dat amara_dam.kazemi.dat.shape.npy
+    amara_dam.kazemi.dat.json)
+set(AE_DAM_OUTPUTS ${AE_DAM_TEMPLATE})
+foreach(f ${AE_DAM_FILES})
+  add_custom_command(
+    OUTPUT ${AE_DAM_DIR}/${f}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${AE_DAM_SRC}/${f} ${AE_DAM_DIR}/${f}
+    DEPENDS ${AE_DAM_SRC}/${f}
+    COMMENT "Installing neural demo avatar file ${f}")
+  list(APPEND AE_DAM_OUTPUTS ${AE_DAM_DIR}/${f})
+endforeach()
+ae_generated_target(neural_avatar neural ${AE_DAM_OUTPUTS})
+add_dependencies(neural_avatar avatars)
+
 # Rewrites assets/generated.sha256 from what this build generates: run it after
 # changing a generator on purpose, and commit the file with the change.
 get_property(update_commands GLOBAL PROPERTY AE_HASH_UPDATE_COMMANDS)

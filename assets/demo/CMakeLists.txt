@@ -54,3 +54,26 @@ add_custom_command(
   VERBATIM)
 
 ae_generated_target(demo_sequences demo ${AE_SWEEP} ${AE_DEMO_OUTPUTS})
+
+# The neural demo (assets/neural/README.md): the demo GT window encoded into
+# the neural demo avatar's codes (committed) and its code-space degradations.
+add_executable(ae_make_neural_demo make_neural_demo.cpp)
+target_link_libraries(ae_make_neural_demo PRIVATE ae_demo_data ae_warnings nlohmann_json::nlohmann_json)
+set(AE_NEURAL_DEMO_DIR ${AE_ASSET_BUILD_DIR}/neural_demo)
+set(AE_NEURAL_DEMO_CODES ${PROJECT_SOURCE_DIR}/assets/neural/amara_dam/amara_dam.window_codes.npy)
+# Keep in step with CodeDemoModels() (degradations.cpp).
+set(AE_CODE_DEMO_MODELS copy delay_40ms delay_80ms delay_160ms smooth_s2 smooth_s4 smooth_s8
+    noise_0.25 noise_0.50 noise_1.00 mean_face)
+set(AE_NEURAL_DEMO_OUTPUTS ${AE_NEURAL_DEMO_DIR}/manifest.json
+    ${AE_NEURAL_DEMO_DIR}/gt/amara_dam_conversation.npy)
+foreach(m ${AE_CODE_DEMO_MODELS})
+  list(APPEND AE_NEURAL_DEMO_OUTPUTS ${AE_NEURAL_DEMO_DIR}/predictions/${m}/amara_dam_conversation.npy)
+endforeach()
+add_custom_command(
+  OUTPUT ${AE_NEURAL_DEMO_OUTPUTS}
+  COMMAND ae_make_neural_demo --codes ${AE_NEURAL_DEMO_CODES}
+          --avatar ../neural/amara_dam/amara_dam.json --out ${AE_NEURAL_DEMO_DIR}
+  DEPENDS ae_make_neural_demo ${AE_NEURAL_DEMO_CODES}
+  COMMENT "Generating the neural demo (codes, code-space degradations, manifest)"
+  VERBATIM)
+ae_generated_target(neural_demo_sequences neural_demo ${AE_NEURAL_DEMO_OUTPUTS})

@@ -65,6 +65,23 @@ NpyArray AddNoise(const NpyArray& seq, double sigma, uint64_t seed) {
   return out;
 }
 
+NpyArray AddRelativeNoise(const NpyArray& seq, double sigma, uint64_t seed) {
+  CheckRank2(seq, "relative noise");
+  const size_t t = seq.rows(), d = seq.cols();
+  const std::vector<double> mean = ColumnMeans(seq);
+  std::vector<double> sd(d, 0.0);
+  for (size_t f = 0; f < t; ++f)
+    for (size_t c = 0; c < d; ++c)
+      sd[c] += (seq.data[f * d + c] - mean[c]) * (seq.data[f * d + c] - mean[c]);
+  for (double& v : sd) v = std::sqrt(v / std::max<size_t>(t, 1));
+  NpyArray out = seq;
+  DemoRng rng(seed);
+  for (size_t f = 0; f < t; ++f)
+    for (size_t c = 0; c < d; ++c)
+      out.data[f * d + c] = static_cast<float>(seq.data[f * d + c] + sigma * sd[c] * rng.Normal());
+  return out;
+}
+
 std::vector<int> UpperFaceColumns() {
   std::vector<int> cols;
   const std::vector<std::string>& names = ae::assets::ArkitNames();
@@ -125,6 +142,32 @@ const std::vector<DemoModel>& DemoModels() {
     m.push_back({"frozen_upper", "eye* and brow* held at their sequence means",
                  [](const NpyArray& s, int) { return FreezeUpperFace(s); }});
     m.push_back({"mean_face", "every coefficient at its sequence mean",
+                 [](const NpyArray& s, int) { return MeanFace(s); }});
+    return m;
+  }();
+  return models;
+}
+
+const std::vector<DemoModel>& CodeDemoModels() {
+  static const std::vector<DemoModel> models = [] {
+    std::vector<DemoModel> m;
+    for (const DemoModel& d : DemoModels())
+      if (d.name == "copy" || d.name.rfind("delay_", 0) == 0 || d.name.rfind("smooth_", 0) == 0)
+        m.push_back(d);
+    const struct {
+      const char* name;
+      double sigma;
+    } noise[] = {{"noise_0.25", 0.25}, {"noise_0.50", 0.50}, {"noise_1.00", 1.00}};
+    for (size_t i = 0; i < 3; ++i) {
+      const double sigma = noise[i].sigma;
+      const uint64_t base = 0x636F646500000000ull + (i << 16);  // "code"
+      m.push_back({noise[i].name,
+                   "additive Gaussian noise, sigma in units of each code dimension's deviation",
+                   [sigma, base](const NpyArray& s, int seq) {
+                     return AddRelativeNoise(s, sigma, base + static_cast<uint64_t>(seq));
+                   }});
+    }
+    m.push_back({"mean_face", "every code dimension at its sequence mean",
                  [](const NpyArray& s, int) { return MeanFace(s); }});
     return m;
   }();

@@ -30,6 +30,12 @@ NpyArray SmoothSequence(const NpyArray& seq, double sigma_frames);
 // output.
 NpyArray AddNoise(const NpyArray& seq, double sigma, uint64_t seed);
 
+// Adds independent N(0, (sigma s_c)^2) noise to column c, s_c the column's
+// standard deviation over the sequence (Box-Muller on DemoRng(seed),
+// row-major order), without clamping: noise in a latent code space, whose
+// dimensions have scales of their own and no range.
+NpyArray AddRelativeNoise(const NpyArray& seq, double sigma, uint64_t seed);
+
 // Every upper-face coefficient (ARKit names starting "eye" or "brow":
 // eyeBlink*, eyeLook*, eyeSquint*, eyeWide*, browDown*, browInnerUp,
 // browOuterUp*) held at its per-sequence mean; the rest copied. The mean,
@@ -54,5 +60,13 @@ struct DemoModel {
   std::function<NpyArray(const NpyArray&, int)> apply;
 };
 const std::vector<DemoModel>& DemoModels();
+
+// The demo models in a latent code space (the neural demo avatar,
+// assets/neural/README.md), in manifest order: copy, delay_40ms, delay_80ms,
+// delay_160ms, smooth_s2, smooth_s4, smooth_s8 (as DemoModels at 100 Hz),
+// noise_0.25, noise_0.50, noise_1.00 (AddRelativeNoise: sigma in units of
+// each code dimension's standard deviation), mean_face. frozen_upper has no
+// counterpart: a code has no upper-face columns.
+const std::vector<DemoModel>& CodeDemoModels();
 
 }  // namespace ae::demo

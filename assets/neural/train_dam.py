@@ -4,27 +4,36 @@
 decoded meshes and textures (`avatar-eval decode`), exported to ONNX as a
 neural avatar's decoder (decoder/neural/neural_model.h).
 
-  train_dam.py DATA OUT [--epochs N] [--seed S]
+  train_dam.py DATA OUT [--epochs N] [--seed S] [--batch B] [--lr L]
 
-DATA holds what assets/neural/README.md's recipe decodes:
-  moving.npy                  int64 (K,)  template vertices the decoder moves
-  zero_k/vertices.npy         (1, K, 3)   neutral positions of those vertices, m
-  zero_k/texture.npy          (1, h, w, 3) neutral texture rectangle, averaged
-  train/, held/               vertices.npy (T, K, 3), texture.npy (T, h, w, 3)
-OUT receives decoder.onnx (code (N, 256) -> offsets (N, K, 3) m, texture
-delta (N, 3, H, W) linear, H x W = s x (h, w)), encoder.onnx (offsets mm
-(N, 3K), texture delta (N, 3, h, w) -> code mean (N, 256)) and report.json
-(reconstruction error on the held-out frames: vertices in mm, the low-res
-texture delta in dB).
+DATA is what make_dam_data.py writes:
+  zero_k/                     the neutral face
+  train/, held/, window/, detector/
+                              vertices.npy (T, K, 3) m of the K moving
+                              template vertices, texture.npy (T, h, w, 3)
+                              linear (the texture-basis rectangle averaged)
+OUT receives
+  decoder.onnx    code (N, 256) -> offsets (N, K, 3) m, texture delta
+                  (N, 3, H, W) linear, H x W = SCALE x (h, w) (opset 11, what
+                  OpenCV 4.6 imports)
+  encoder.onnx    offsets mm (N, K, 3), texture delta (N, 3, h, w) -> code
+                  mean (N, 256) (not shipped: the codes it makes are)
+  window_codes.npy, detector_codes.npy, held_codes.npy, zero_k_codes.npy
+                  the encoder's means of those sets (float32 (T, 256))
+  weights.pt      both networks' weights (torch.save), to encode more later
+  report.json     reconstruction errors: held-out mixtures, the demo window
+                  (vertices in mm, the low-res texture delta in dB), settings
 
 Architecture:
-  encoder  geometry offsets (mm) -> FC 3K/8-subsampled -> 256; texture delta
-           -> 3 stride-2 convs -> FC 256; concat -> FC 512 -> mean, log-var (256)
-  decoder  z -> FC 256 -> FC 256 -> geometry: FC 256 -> 32 -> linear basis 3K
-           (no bias: z = 0 gives ~ the neutral face); texture: FC 256 ->
-           (64, h/16, w/16) -> 4 transposed convs (x2) -> (3, h, w) delta
-           -> bilinear x s in the ONNX graph
-Loss: L1 on offsets (mm) + 10 x L1 on the texture delta + 1e-4 x KL.
+  encoder  geometry offsets (mm) -> FC on every 8th vertex -> 256; texture
+           delta -> 4 stride-2 convs -> FC 256; concat -> FC 512 -> mean,
+           log-variance (256)
+  decoder  z -> FC 256 -> FC 256 -> geometry: FC -> 48 -> linear basis 3K (no
+           bias; initialised to the training offsets' 48 principal
+           components); texture: FC -> (64, h/32, w/32) -> 5 transposed convs
+           (x2 each) -> (3, h, w) delta -> bilinear x SCALE in the ONNX graph
+Loss: L1 on offsets (mm) + 10 x L1 on the texture delta + 1e-4 x KL. Adam
+with a one-cycle schedule to --lr; seeded (torch.manual_seed), CPU.
 """
 import argparse
 import json
@@ -37,7 +46,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 LATENT = 256
-RANK = 32
+RANK = 48
 SCALE = 5  # texture rectangle = SCALE x the averaged training rectangle
 
 
@@ -49,8 +58,9 @@ class Encoder(nn.Module):
         self.tex = nn.Sequential(
             nn.Conv2d(3, 16, 4, 2, 1), nn.LeakyReLU(0.2),
             nn.Conv2d(16, 32, 4, 2, 1), nn.LeakyReLU(0.2),
+            nn.Conv2d(32, 32, 4, 2, 1), nn.LeakyReLU(0.2),
             nn.Conv2d(32, 32, 4, 2, 1), nn.LeakyReLU(0.2))
-        self.tex_fc = nn.Linear(32 * (h // 8) * (w // 8), 256)
+        self.tex_fc = nn.Linear(32 * (h // 16) * (w // 16), 256)
         self.fc = nn.Linear(512, 512)
         self.mu = nn.Linear(512, LATENT)
         self.logvar = nn.Linear(512, LATENT)
@@ -70,9 +80,10 @@ class Decoder(nn.Module):
                                    nn.Linear(256, 256), nn.LeakyReLU(0.2))
         self.geo_low = nn.Linear(256, RANK)
         self.geo_basis = nn.Linear(RANK, 3 * k, bias=False)
-        self.tex_fc = nn.Linear(256, 64 * (h // 16) * (w // 16))
+        self.tex_fc = nn.Linear(256, 64 * (h // 32) * (w // 32))
         self.tex = nn.Sequential(
-            nn.ConvTranspose2d(64, 32, 4, 2, 1), nn.LeakyReLU(0.2),
+            nn.ConvTranspose2d(64, 48, 4, 2, 1), nn.LeakyReLU(0.2),
+            nn.ConvTranspose2d(48, 32, 4, 2, 1), nn.LeakyReLU(0.2),
             nn.ConvTranspose2d(32, 16, 4, 2, 1), nn.LeakyReLU(0.2),
             nn.ConvTranspose2d(16, 8, 4, 2, 1), nn.LeakyReLU(0.2),
             nn.ConvTranspose2d(8, 3, 4, 2, 1))
@@ -80,7 +91,7 @@ class Decoder(nn.Module):
     def forward(self, z):  # -> offsets mm (N, K, 3), texture delta (N, 3, h, w)
         x = self.trunk(z)
         geo = self.geo_basis(self.geo_low(x)).view(-1, self.k, 3)
-        t = self.tex_fc(x).view(-1, 64, self.h // 16, self.w // 16)
+        t = self.tex_fc(x).view(-1, 64, self.h // 32, self.w // 32)
         return geo, self.tex(t) * 0.1
 
 
@@ -120,7 +131,8 @@ def main():
     ap.add_argument("out")
     ap.add_argument("--epochs", type=int, default=12)
     ap.add_argument("--seed", type=int, default=13)
-    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--batch", type=int, default=16)
+    ap.add_argument("--lr", type=float, default=1e-3)
     a = ap.parse_args()
     torch.manual_seed(a.seed)
     torch.set_num_threads(int(os.environ.get("TORCH_THREADS", "2")))
@@ -131,9 +143,19 @@ def main():
     hgeo, htex = load(a.data, "held", x0, t0)
     k, h, w = geo.shape[1], tex.shape[2], tex.shape[3]
     enc, dec = Encoder(k, h, w), Decoder(k, h, w)
-    opt = torch.optim.Adam(list(enc.parameters()) + list(dec.parameters()), lr=5e-4)
-    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, a.epochs)
+    # The geometry basis starts as the training offsets' principal
+    # components, scaled to unit-variance coefficients: the network then
+    # learns the map from the code to them (rank 48 PCA alone reconstructs the
+    # held-out offsets to ~0.02 mm mean) instead of the basis from scratch.
+    with torch.no_grad():
+        x = geo.reshape(geo.shape[0], -1)
+        _, sv, vt = torch.linalg.svd(x, full_matrices=False)
+        dec.geo_basis.weight.copy_((vt[:RANK] * (sv[:RANK, None] / np.sqrt(len(x)))).T)
     n = geo.shape[0]
+    params = list(enc.parameters()) + list(dec.parameters())
+    opt = torch.optim.Adam(params, lr=a.lr)
+    steps = a.epochs * ((n + a.batch - 1) // a.batch)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=a.lr, total_steps=steps)
     gen = torch.Generator().manual_seed(a.seed)
     t_start = time.time()
 
@@ -164,10 +186,10 @@ def main():
             loss = (pg - geo[b]).abs().mean() + 10 * (pt - tex[b]).abs().mean() + 1e-4 * kl
             opt.zero_grad()
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(list(enc.parameters()) + list(dec.parameters()), 10.0)
+            torch.nn.utils.clip_grad_norm_(params, 10.0)
             opt.step()
+            sched.step()
             total += loss.item() * len(b)
-        sched.step()
         r = evaluate(hgeo, htex)
         print("epoch %d loss %.4f held: %.3f mm mean, %.2f mm max, texture %.1f dB (%.0f s)"
               % (epoch, total / n, r["vertex_mean_mm"], r["vertex_max_mm"],
@@ -177,7 +199,7 @@ def main():
     enc.eval()
     dec.eval()
     report = {"held_out": evaluate(hgeo, htex), "train": evaluate(geo[:300], tex[:300]),
-              "epochs": a.epochs, "seed": a.seed, "batch": a.batch, "latent": LATENT,
+              "epochs": a.epochs, "seed": a.seed, "batch": a.batch, "lr": a.lr, "latent": LATENT,
               "rank": RANK, "vertices": int(k), "texture_lowres": [int(h), int(w)],
               "texture_scale": SCALE, "seconds": time.time() - t_start}
     code = torch.zeros(2, LATENT)
@@ -190,6 +212,18 @@ def main():
                       dynamic_axes={"offsets_mm": {0: "N"}, "texture_delta": {0: "N"},
                                     "code": {0: "N"}},
                       opset_version=11)
+    # The codes the demo and the avatar's landmark detector use: the
+    # encoder's means of the demo window, the detector set and the neutral.
+    with torch.no_grad():
+        for name in ("window", "detector", "held", "zero_k"):
+            g, t = load(a.data, name, x0, t0)
+            codes = torch.cat([enc(g[i:i + 256], t[i:i + 256])[0]
+                               for i in range(0, len(g), 256)])
+            np.save(os.path.join(a.out, name + "_codes.npy"), codes.numpy().astype(np.float32))
+            if name == "window":
+                report["window"] = evaluate(g, t)
+    torch.save({"encoder": enc.state_dict(), "decoder": dec.state_dict()},
+               os.path.join(a.out, "weights.pt"))
     with open(os.path.join(a.out, "report.json"), "w") as f:
         json.dump(report, f, indent=1)
     print(json.dumps(report["held_out"]))
