@@ -52,3 +52,8 @@ set_tests_properties(verify_generated_test PROPERTIES LABELS fast)
 ae_add_test(NAME lip_contact_bar_test SOURCES lip_contact_bar_test.cpp LIBS ae_assets ae_decoder
   SLOW_CASES "*QuietRandomSeal*:*NoCombinationCrosses*")
 add_dependencies(lip_contact_bar_test avatars)
+
+# The neural demo avatar as installed: name, template, and the committed
+# decoder on the committed demo codes against amara's meshes.
+ae_add_test(NAME neural_demo_avatar_test SOURCES neural_demo_avatar_test.cpp LIBS ae_assets)
+add_dependencies(neural_demo_avatar_test avatars demo_sequences neural_avatar)

@@ -41,7 +41,8 @@ add_dependencies(landmark_crops_test avatars landmark_model)
 
 # The issue-5 bar on the demo test set (both detectors, ~8k renders): slow.
 ae_add_test(NAME score_bar_test SOURCES score_bar_test.cpp LIBS ae_pipeline ae_metrics LABEL slow)
-add_dependencies(score_bar_test avatars demo_sequences landmark_model)
+add_dependencies(score_bar_test avatars demo_sequences landmark_model neural_avatar
+  neural_demo_sequences)
 
 # `video` (ffprobe facts, PSNR of decoded frames vs renders, errors) and
 # `worst-frames` (the gallery's choice and size).
@@ -64,7 +65,7 @@ target_link_libraries(neural_benchmark PRIVATE ae_pipeline ae_decoder ae_warning
   nlohmann_json::nlohmann_json)
 target_compile_definitions(neural_benchmark PRIVATE AE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   AE_ASSET_DIR="${AE_ASSET_BUILD_DIR}" AE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-add_dependencies(neural_benchmark avatars landmark_model)
+add_dependencies(neural_benchmark avatars landmark_model neural_avatar neural_demo_sequences)
 
 # CI gate and the CI recipes (docs/ci/): the shell steps of the GitHub and
 # GitLab YAML files score the demo window and check it against the committed
@@ -168,7 +169,7 @@ add_dependencies(anchor_test avatar-eval avatars)
 # What a landmark model was trained for, and the refusal of a model made for
 # other avatars.
 ae_add_test(NAME model_provenance_test SOURCES model_provenance_test.cpp LIBS ae_pipeline)
-add_dependencies(model_provenance_test avatars landmark_model)
+add_dependencies(model_provenance_test avatars landmark_model neural_avatar)
 
 # Metrics per the landmark scheme's own regions: tables, merge and compare
 # on synthetic results (no renders); then a scheme splitting avatar-eval-100

@@ -123,5 +123,20 @@ TEST(ModelProvenance, RefusesAModelMadeForOtherAvatarsUnlessNamed) {
   EXPECT_NE(CheckLandmarkModelFor(bare, true, ResolveAvatar("amara"), "avatar-eval-100"), "");
 }
 
+// A model named NAME.kazemi.dat beside the avatar is its default (the neural
+// demo avatar's is installed so); otherwise the installed one.
+TEST(ModelProvenance, AModelBesideTheAvatarIsItsDefault) {
+  const std::string gltf = CopyAvatar("kenji", "beside", false);
+  EXPECT_EQ(LandmarkModelFor(gltf), DefaultLandmarkModelPath());
+  const fs::path beside = fs::path(gltf).parent_path() / "kenji.kazemi.dat";
+  std::ofstream(beside) << "x";
+  EXPECT_EQ(LandmarkModelFor(gltf), beside.string());
+  EXPECT_EQ(LandmarkModelFor(ResolveAvatar("amara_dam")),
+            (fs::path(ResolveAvatar("amara_dam")).parent_path() / "amara_dam.kazemi.dat").string());
+  EXPECT_EQ(CheckLandmarkModelFor(LandmarkModelFor(ResolveAvatar("amara_dam")), false,
+                                  ResolveAvatar("amara_dam"), "avatar-eval-100"),
+            "");
+}
+
 }  // namespace
 }  // namespace ae

@@ -140,6 +140,49 @@ TEST(NeuralAvatarCli, ScoresLikeTheGltfAvatarAndGtAgainstItselfIsExact) {
   EXPECT_GT(g["mouth.mse_px2"]["value"].get<double>(), 0.1);
 }
 
+// train-landmarks renders given codes for a neural avatar (--expressions);
+// the model, saved as NAME.kazemi.dat beside the descriptor, is the one
+// score uses by default, without a warning.
+TEST(NeuralAvatarCli, TrainLandmarksOnGivenCodesMakesTheAvatarsDefaultModel) {
+  if (!HavePythonOnnx()) GTEST_SKIP() << "/usr/bin/python3 with numpy and onnx is missing";
+  const std::string dir = test::FreshTmpDir("neural_train");
+  ASSERT_TRUE(WriteNeuralAvatar(dir));
+  const std::string avatar = dir + "/jaw.neural.json";
+  const std::string model = dir + "/jaw.neural.kazemi.dat";
+  const std::string tiny = " --cascades 1 --trees 4 --shape-modes 4 --quiet --out " + model;
+  const std::string score = "score --avatar " + avatar + " --gt " + dir + "/gt2.npy --pred " + dir +
+                            "/pred2.npy --detector image --frames 50:54 --bootstrap 0 --no-cache";
+  // Before: the installed model is refused, naming where to put one.
+  test::CliRun run = test::RunCli(score + " --out " + dir + "/refused");
+  EXPECT_NE(run.code, 0);
+  EXPECT_NE(run.err.find("--expressions CODES.npy --out " + model), std::string::npos) << run.err;
+  run = test::RunCli("train-landmarks --avatars " + avatar + tiny);
+  EXPECT_NE(run.code, 0);
+  EXPECT_NE(run.err.find("pass --expressions"), std::string::npos) << run.err;
+  run = test::RunCli("train-landmarks --avatars " + avatar + " --expressions " + dir +
+                     "/gt2.npy --frames-per-avatar 100000" + tiny);
+  EXPECT_NE(run.code, 0);
+  EXPECT_NE(run.err.find("gt2.npy has only "), std::string::npos) << run.err;
+  EXPECT_FALSE(std::filesystem::exists(model));
+  run = test::RunCli("train-landmarks --avatars " + avatar + " --expressions " + dir +
+                     "/gt2.npy --frames-per-avatar 30" + tiny);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("rows of " + dir + "/gt2.npy"), std::string::npos) << run.err;
+  const json p = ReadJson(model + ".json");
+  EXPECT_EQ(p["avatars"][0]["name"], avatar);
+  EXPECT_NE(p["recipe"].get<std::string>().find("--expressions " + dir + "/gt2.npy"),
+            std::string::npos)
+      << p["recipe"];
+  run = test::RunCli(score + " --out " + dir + "/by_default");
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+  run = test::RunCli(score + " --landmark-model " + model + " --out " + dir + "/named");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const json a = ReadJson(dir + "/by_default/results.json")["settings"];
+  const json b = ReadJson(dir + "/named/results.json")["settings"];
+  EXPECT_EQ(a["landmark_model_hash"], b["landmark_model_hash"]);
+}
+
 // Batches are cut from the window's start, so shards group frames otherwise
 // than the whole run does: the bytes must not change (rows are decoded
 // independently), nor with the thread count.

@@ -2,6 +2,7 @@
 // with speech): GT against itself is exact with both detectors, each
 // degradation family is monotone, and the image detector ranks the degraded
 // predictions like the oracle (Spearman >= 0.9). Slow: ~8k frames rendered.
+// The same for the neural demo avatar (ScoreBar.NeuralDemo).
 // One ScoreSession per (avatar, detector) scores all of its items.
 #include <gtest/gtest.h>
 
@@ -100,23 +101,19 @@ double Spearman(const std::vector<double>& a, const std::vector<double>& b) {
   return sab / std::sqrt(saa * sbb);
 }
 
-TEST(ScoreBar, DemoTestSet) {
-  const std::string cache = test::FreshTmpDir("bar") + "/cache";
-  std::map<std::string, std::map<std::string, std::vector<MetricValue>>> scores;
-  for (const char* detector : {"oracle", "image"}) {
-    Sessions sessions;
-    scores[detector]["copy"] = ScoreModel("copy", detector, cache, &sessions);
-    for (const std::string& m : kDegraded)
-      scores[detector][m] = ScoreModel(m, detector, cache, &sessions);
-  }
+using Scores = std::map<std::string, std::map<std::string, std::vector<MetricValue>>>;
 
-  std::printf("\nDemo test set (%zu sequences, frames %s each), pooled:\n", kSequences.size(),
-              kWindow);
+// The bar on scores[detector][model] ("copy" and `degraded`): prints the
+// table; GT against itself is exact with both detectors; every family is
+// monotone (more delay, smoothing or noise -> larger error) with both; the
+// image detector ranks the degraded predictions like the oracle.
+void CheckTheBar(Scores& scores, const std::vector<std::string>& degraded,
+                 const std::vector<std::vector<std::string>>& families) {
   std::printf(
       "| model | oracle all (px^2) | oracle mouth (px^2) | oracle F1 | image all (px^2) | "
       "image mouth (px^2) | image F1 |\n|---|---|---|---|---|---|---|\n");
   std::vector<std::string> rows = {"copy"};
-  rows.insert(rows.end(), kDegraded.begin(), kDegraded.end());
+  rows.insert(rows.end(), degraded.begin(), degraded.end());
   for (const std::string& m : rows) {
     const auto& o = scores["oracle"][m];
     const auto& i = scores["image"][m];
@@ -124,8 +121,6 @@ TEST(ScoreBar, DemoTestSet) {
                 Value(o, "all.mse_px2"), Value(o, "mouth.mse_px2"), Value(o, "lip_closure.f1"),
                 Value(i, "all.mse_px2"), Value(i, "mouth.mse_px2"), Value(i, "lip_closure.f1"));
   }
-
-  // GT against itself: exact with both detectors.
   for (const char* detector : {"oracle", "image"}) {
     for (const MetricValue& v : scores[detector]["copy"]) {
       if (v.better == "lower" || v.better == "zero") {
@@ -135,11 +130,9 @@ TEST(ScoreBar, DemoTestSet) {
       }
     }
   }
-
-  // Monotone families: more delay, smoothing or noise -> larger error.
   for (const char* detector : {"oracle", "image"}) {
     for (const char* metric : {"all.mse_px2", "mouth.mse_px2"}) {
-      for (const auto& family : kFamilies) {
+      for (const auto& family : families) {
         for (size_t k = 1; k < family.size(); ++k)
           EXPECT_GT(Value(scores[detector][family[k]], metric),
                     Value(scores[detector][family[k - 1]], metric))
@@ -148,19 +141,87 @@ TEST(ScoreBar, DemoTestSet) {
       }
     }
   }
-
-  // The image detector ranks the degraded predictions like the oracle.
   for (const char* metric : {"all.mse_px2", "mouth.mse_px2"}) {
     std::vector<double> a, b;
-    for (const std::string& m : kDegraded) {
+    for (const std::string& m : degraded) {
       a.push_back(Value(scores["oracle"][m], metric));
       b.push_back(Value(scores["image"][m], metric));
     }
     const double rho = Spearman(a, b);
     std::printf("Spearman(image, oracle) over %zu degraded predictions, %s: %.4f\n",
-                kDegraded.size(), metric, rho);
+                degraded.size(), metric, rho);
     EXPECT_GE(rho, 0.9) << metric;
   }
+}
+
+TEST(ScoreBar, DemoTestSet) {
+  const std::string cache = test::FreshTmpDir("bar") + "/cache";
+  Scores scores;
+  for (const char* detector : {"oracle", "image"}) {
+    Sessions sessions;
+    scores[detector]["copy"] = ScoreModel("copy", detector, cache, &sessions);
+    for (const std::string& m : kDegraded)
+      scores[detector][m] = ScoreModel(m, detector, cache, &sessions);
+  }
+
+  std::printf("\nDemo test set (%zu sequences, frames %s each), pooled:\n", kSequences.size(),
+              kWindow);
+  CheckTheBar(scores, kDegraded, kFamilies);
+}
+
+// The neural demo (issue 13 bar): amara_dam, the trained DAM-style decoder,
+// on the demo GT encoded into its codes, degraded in code space
+// (CodeDemoModels). GT against itself is exact with both detectors, and the
+// image detector trained for the avatar's renders ranks the degradations like
+// the oracle (Spearman >= 0.9).
+const std::vector<std::string> kCodeDegraded = {
+    "delay_40ms", "delay_80ms", "delay_160ms", "smooth_s2",  "smooth_s4",
+    "smooth_s8",  "noise_0.25", "noise_0.50",  "noise_1.00", "mean_face"};
+const std::vector<std::vector<std::string>> kCodeFamilies = {
+    {"delay_40ms", "delay_80ms", "delay_160ms"},
+    {"smooth_s2", "smooth_s4", "smooth_s8"},
+    {"noise_0.25", "noise_0.50", "noise_1.00"}};
+constexpr const char* kNeuralWindow = "30:230";
+
+std::vector<MetricValue> ScoreNeuralModel(const std::string& model, const std::string& detector,
+                                          const std::string& cache, Sessions* sessions) {
+  const std::string id = "amara_dam_conversation";
+  ScoreJobOptions o;
+  o.avatar = "amara_dam";
+  o.gt = std::string(AE_ASSET_DIR) + "/neural_demo/gt/" + id + ".npy";
+  o.pred = model == "copy" ? o.gt
+                           : std::string(AE_ASSET_DIR) + "/neural_demo/predictions/" + model + "/" +
+                                 id + ".npy";
+  o.frames = kNeuralWindow;
+  o.detector = detector;
+  // The image detector: amara_dam.kazemi.dat beside the descriptor, by default.
+  o.cache_dir = cache;
+  o.summary.bootstrap.resamples = 0;
+  std::unique_ptr<ScoreSession>& session = (*sessions)[detector];
+  if (!session) session = std::make_unique<ScoreSession>(o);
+  ScoreJobResult r = session->Score(o);
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+  std::vector<const SequenceScore*> ptrs = {&r.results.sequences[0]};
+  return Summarize(ptrs, o.summary);
+}
+
+TEST(ScoreBar, NeuralDemo) {
+  const std::string cache = test::FreshTmpDir("neural_bar") + "/cache";
+  Scores scores;
+  for (const char* detector : {"oracle", "image"}) {
+    Sessions sessions;
+    scores[detector]["copy"] = ScoreNeuralModel("copy", detector, cache, &sessions);
+    for (const std::string& m : kCodeDegraded)
+      scores[detector][m] = ScoreNeuralModel(m, detector, cache, &sessions);
+  }
+  std::printf("\nNeural demo (amara_dam, frames %s of the encoded window):\n", kNeuralWindow);
+  CheckTheBar(scores, kCodeDegraded, kCodeFamilies);
+  // The window has closed and open frames, so closure F1 can tell (it could
+  // not while the template's upper inner lip learnt the lower lip's motion).
+  const double closed = Value(scores["oracle"]["copy"], "lip_closure.gt_closed_frames");
+  EXPECT_GT(closed, 0.0);
+  EXPECT_LT(closed, 200.0);
+  EXPECT_LT(Value(scores["oracle"]["delay_160ms"], "lip_closure.f1"), 0.95);
 }
 
 }  // namespace
