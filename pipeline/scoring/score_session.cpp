@@ -160,6 +160,13 @@ AvatarSetup LoadAvatarSetup(const ScoreJobOptions& o) {
   s.avatar_path = ResolveAvatar(o.avatar);
   LoadOptions lo;
   lo.avatar_descriptor = o.avatar_descriptor;
+  // The oracle reads no pixels (projection and Renderer::Visible are
+  // geometry): a glTF avatar's images and texture basis are not loaded. A
+  // neural avatar's decoder writes into its template's textures: loaded.
+  if (o.detector == "oracle" && !IsNeuralAvatarPath(s.avatar_path)) {
+    lo.load_images = false;
+    lo.load_texture_basis = false;
+  }
   s.avatar = LoadAvatar(s.avatar_path, lo);
   const std::vector<LandmarkAnchor> own_anchors = s.avatar.landmarks;  // the glTF's extras
   s.landmarks = ApplyAvatarLandmarks(s.avatar_path, o.anchors, &s.avatar);
