@@ -11,7 +11,7 @@
 # JOBS (build parallelism, default 2), FUZZ_TIMEOUT (seconds per input,
 # default 10), FUZZ_RSS_MB (memory limit, default 2048), FUZZ_RUNS (stop a
 # harness after this many executions, before SECONDS if it gets there first;
-# default: no limit).
+# default: no limit), FUZZ_JOBS (harnesses run side by side, default 2).
 #
 # Each reader's corpus grows in FUZZ_BUILD/fuzz-corpus/READER across runs,
 # seeded from tests/fuzz/corpus/READER (never written to). Findings go to
@@ -42,12 +42,15 @@ export AE_MAX_INPUT_BYTES=$((256 << 20)) AE_MAX_IMAGE_PIXELS=$((16 << 20))
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
-found=0
-rows=()
-for h in "${harnesses[@]}"; do
+# One harness: writes its table row to $rows/READER.row, and READER.found
+# when it found something. libFuzzer runs one thread, so FUZZ_JOBS
+# (default 2) harnesses run side by side.
+rows=$(mktemp -d)
+trap 'rm -rf "$rows"' EXIT
+run_one() {
+  local h=$1 reader corpus artifacts before log start rc end secs execs crashes files kib
   reader=${h%_fuzz}
   reader=${reader#*_}
-  if [ $# -gt 0 ] && [[ " $* " != *" $reader "* ]]; then continue; fi
   corpus=$BUILD/fuzz-corpus/$reader
   artifacts=$BUILD/fuzz-artifacts/$reader
   mkdir -p "$corpus" "$artifacts"
@@ -67,18 +70,44 @@ for h in "${harnesses[@]}"; do
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   crashes=$(($(find "$artifacts" -type f | wc -l) - before))
   if [ "$rc" -ne 0 ] && [ "$crashes" -eq 0 ]; then crashes=1; fi  # died without an artifact
-  if [ "$crashes" -gt 0 ]; then found=1; fi
   files=$(find "$corpus" -type f | wc -l)
   kib=$(du -sk "$corpus" | cut -f1)
-  rows+=("$(printf '%-16s %12s %8s %8s %8s %9s' "$reader" "${execs:-?}" "$secs" "$crashes" \
-    "$files" "${kib}K")")
+  printf '%-16s %12s %8s %8s %8s %9s\n' "$reader" "${execs:-?}" "$secs" "$crashes" \
+    "$files" "${kib}K" >"$rows/$reader.row"
   printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%FT%TZ)" "$reader" "${execs:-0}" "$secs" \
     "$crashes" "$files" >>"$BUILD/fuzz-history.tsv"
   if [ "$crashes" -gt 0 ]; then
+    touch "$rows/$reader.found"
     echo "fuzz: $reader: see $log and $artifacts/" >&2
   fi
+}
+selected=()
+for h in "${harnesses[@]}"; do
+  reader=${h%_fuzz}
+  reader=${reader#*_}
+  if [ $# -gt 0 ] && [[ " $* " != *" $reader "* ]]; then continue; fi
+  selected+=("$reader:$h")
 done
-
+running=0
+for s in "${selected[@]}"; do
+  run_one "${s#*:}" &
+  running=$((running + 1))
+  if [ "$running" -ge "${FUZZ_JOBS:-2}" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait
+found=0
 printf '%-16s %12s %8s %8s %8s %9s\n' reader executions seconds crashes corpus bytes
-printf '%s\n' "${rows[@]}"
+for s in "${selected[@]}"; do
+  reader=${s%%:*}
+  if [ -f "$rows/$reader.row" ]; then
+    cat "$rows/$reader.row"
+  else
+    printf '%-16s (no result: the run of its harness failed)\n' "$reader"
+    found=1
+  fi
+  if [ -e "$rows/$reader.found" ]; then found=1; fi
+done
 exit "$found"

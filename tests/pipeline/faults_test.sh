@@ -181,10 +181,13 @@ while [ $kills -lt "$n_make" ]; do
   [ -n "$pgid" ] && kill -KILL -- "-$pgid" 2> /dev/null
   wait "$pid" 2> /dev/null
   kills=$((kills + 1))
-  while IFS= read -r f; do
-    "$CLI" table --by pooled "$f" > /dev/null 2> err.txt ||
-      fail "make killed at $delay ms: $f is not whole: $(cat err.txt)"
-  done < <(find B -name results.json -not -path '*/.*' 2> /dev/null)
+  # One `table` over every results.json present: a file that is not whole
+  # fails it, named (one process, not one per file: a start costs ~0.5 s).
+  mapfile -t present < <(find B -name results.json -not -path '*/.*' 2> /dev/null)
+  if [ ${#present[@]} -gt 0 ]; then
+    "$CLI" table --by pooled "${present[@]}" > /dev/null 2> err.txt ||
+      fail "make killed at $delay ms: a results.json is not whole: $(cat err.txt)"
+  fi
   for t in B/comparison.md B/comparison.csv B/models/*/table.md; do
     [ -e "$t" ] || continue
     [ -s "$t" ] || fail "make killed at $delay ms: $t is empty"
