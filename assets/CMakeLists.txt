@@ -160,6 +160,10 @@ foreach(f ${AE_DAM_FILES})
   list(APPEND AE_DAM_OUTPUTS ${AE_DAM_DIR}/${f})
 endforeach()
 ae_generated_target(neural_avatar neural ${AE_DAM_OUTPUTS})
+# The template's rule depends on amara's files, the outputs of the avatars'
+# rule: with the Makefile generator each target that lists a rule's outputs
+# runs the rule itself, so the avatars must be made first, never alongside.
+add_dependencies(neural_avatar_generated avatars_generated)
 add_dependencies(neural_avatar avatars)
 
 # Rewrites assets/generated.sha256 from what this build generates: run it after
