@@ -2,6 +2,8 @@
 #include "pipeline/scoring/model_provenance.h"
 
 #include "decoder/coefficient_file.h"
+#include "decoder/error.h"
+#include "landmarks/anchors.h"
 
 #include <cmath>
 #include <cstdio>
@@ -112,9 +114,23 @@ std::string DescribeAvatar(const Avatar& a) {
     o << "  " << a.coefficient_names[l.coefficient] << "  texture " << l.texture << "  " << l.width
       << "x" << l.height << " at (" << l.x0 << ", " << l.y0 << ")\n";
 
+  // The anchors score would use (landmarks/anchors.h: a sidecar beside the
+  // file, else the glTF extras), with their scheme and where they come from.
+  std::vector<LandmarkAnchor> anchors = a.landmarks;
+  std::string from;
+  try {
+    if (!a.source.empty()) {
+      const AvatarLandmarks lm = ResolveAvatarLandmarks(a.source, a, {});
+      anchors = lm.anchors;
+      from = " (scheme " + lm.scheme.name + ", " +
+             (lm.anchors_path.empty() ? std::string("glTF extras") : lm.anchors_path) + ")";
+    }
+  } catch (const Error& e) {
+    from = " (" + std::string(e.what()) + ")";
+  }
   std::map<std::string, int> regions;
-  for (const LandmarkAnchor& l : a.landmarks) regions[l.region]++;
-  o << "landmarks    " << a.landmarks.size() << "\n";
+  for (const LandmarkAnchor& l : anchors) regions[l.region]++;
+  o << "landmarks    " << anchors.size() << from << "\n";
   for (const auto& [region, count] : regions) o << "  " << region << "  " << count << "\n";
 
   if (a.camera) {

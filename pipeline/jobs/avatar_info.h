@@ -9,8 +9,10 @@
 namespace ae {
 
 // Coefficient names, vertex/triangle counts, materials, texture sizes, texture
-// basis layers, landmark regions with counts, camera and lights; for a neural
-// avatar its decoder (DescribeNeuralModel). Multi-line, ends with a newline.
+// basis layers, the landmark anchors score would use (a sidecar beside the
+// file, else the glTF extras; ResolveAvatarLandmarks) with their scheme,
+// source and region counts, camera and lights; for a neural avatar its
+// decoder (DescribeNeuralModel). Multi-line, ends with a newline.
 std::string DescribeAvatar(const Avatar& avatar);
 
 // A neural avatar's decoder: file, size, parameters, opset, IR version,

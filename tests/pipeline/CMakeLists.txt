@@ -5,7 +5,7 @@ ae_add_test(NAME pipeline_unit_test
 # End-to-end runs of the CLI binary: exit codes, messages, no partial output.
 ae_add_test(NAME cli_test SOURCES cli_test.cpp LIBS ae_pipeline)
 target_compile_definitions(cli_test PRIVATE AE_CLI="$<TARGET_FILE:avatar-eval>")
-add_dependencies(cli_test avatar-eval avatars demo_sequences)
+add_dependencies(cli_test avatar-eval avatars demo_sequences neural_avatar)
 
 # `check` and `compare-images`: library tests plus runs of the binary (exit codes).
 ae_add_test(NAME check_test SOURCES check_test.cpp

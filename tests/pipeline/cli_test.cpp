@@ -130,6 +130,19 @@ TEST(Cli, InfoDescribesTheDefaultAvatar) {
   EXPECT_NE(r.out.find("camera       position"), std::string::npos);
 }
 
+// Anchors from a sidecar are the ones info reports (the neural demo avatar's
+// template has no extras), with the scheme and the file.
+TEST(Cli, InfoReportsTheAnchorsScoreUses) {
+  CliRun r = Cli("info --avatar amara_dam");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("landmarks    100 (scheme avatar-eval-100, "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("amara_dam.anchors.json)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  mouth  32\n"), std::string::npos) << r.out;
+  r = Cli("info");
+  EXPECT_NE(r.out.find("landmarks    100 (scheme avatar-eval-100, glTF extras)"), std::string::npos)
+      << r.out;
+}
+
 TEST(Cli, ContactSheetHasOneCellPerAvatarAndExpression) {
   const std::string out = Tmp("sheet.png");
   CliRun r = Cli("contact-sheet --avatar kenji --avatar lukas --downscale 8 --spp 1 --out " + out);
