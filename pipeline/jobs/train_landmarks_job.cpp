@@ -195,8 +195,7 @@ void ForEachLabelledRender(const RenderSetOptions& o,
       Renderer& renderer = *renderers[f % renderers.size()];
       renderer.Render(frame, &image);
       ProjectOracle(avatar, frame, renderer, xy.data(), vis.data());
-      LabelledRender lr{static_cast<int>(a), f, plan[f], !rows.data.empty(), &image, xy.data(),
-                        vis.data(),          L, &scheme};
+      LabelledRender lr{static_cast<int>(a), f, plan[f], &image, xy.data(), vis.data(), L, &scheme};
       fn(lr);
     }
   }

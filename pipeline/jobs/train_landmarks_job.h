@@ -83,9 +83,8 @@ struct LabelledRender {
   int avatar = 0;  // index into RenderSetOptions::avatars
   int frame = 0;   // 0 .. frames_per_avatar-1
   // The distribution the frame's expression was drawn from (options.mix);
-  // meaningless with RenderSetOptions::expressions (from_file is set).
+  // meaningless with RenderSetOptions::expressions.
   ExpressionDistribution distribution = ExpressionDistribution::kPlausible;
-  bool from_file = false;
   const Image* image;                // the render (colour; AOVs as RenderSetOptions::render)
   const float* oracle_xy;            // L (x, y) pixels
   const uint8_t* oracle_visibility;  // L flags
