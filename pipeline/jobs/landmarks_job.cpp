@@ -43,11 +43,9 @@ std::vector<std::string> ImageFiles(const std::string& dir) {
 std::string DefaultLandmarkModelPath() { return AssetDir() + "/landmarks/kazemi100.dat"; }
 
 std::string LandmarkModelFor(const std::string& avatar_path) {
-  namespace fs = std::filesystem;
-  const fs::path p(avatar_path);
-  const fs::path beside = p.parent_path() / (p.stem().string() + ".kazemi.dat");
+  const std::string beside = LandmarkModelBeside(avatar_path);
   std::error_code ec;
-  return fs::is_regular_file(beside, ec) ? beside.string() : DefaultLandmarkModelPath();
+  return std::filesystem::is_regular_file(beside, ec) ? beside : DefaultLandmarkModelPath();
 }
 
 std::vector<PartModel> InstalledPartModels(const std::string& model, const LandmarkScheme& scheme) {

@@ -132,13 +132,17 @@ std::optional<LandmarkModelProvenance> ReadLandmarkModelProvenance(const std::st
   return p;
 }
 
+std::string LandmarkModelBeside(const std::string& avatar_path) {
+  const fs::path a(avatar_path);
+  return (a.parent_path() / (a.stem().string() + ".kazemi.dat")).string();
+}
+
 std::string CheckLandmarkModelFor(const std::string& model, bool explicit_model,
                                   const std::string& avatar_path, const std::string& scheme) {
-  const fs::path a(avatar_path);
-  const std::string beside = (a.parent_path() / (a.stem().string() + ".kazemi.dat")).string();
-  const bool neural = a.extension() == ".json";
+  const bool neural = fs::path(avatar_path).extension() == ".json";
   const std::string train = "train one with `avatar-eval train-landmarks --avatars " + avatar_path +
-                            (neural ? " --expressions CODES.npy" : "") + " --out " + beside +
+                            (neural ? " --expressions CODES.npy" : "") + " --out " +
+                            LandmarkModelBeside(avatar_path) +
                             "` (used by default there), or use --detector oracle";
   const std::optional<LandmarkModelProvenance> p = ReadLandmarkModelProvenance(model);
   if (!p) {

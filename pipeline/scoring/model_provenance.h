@@ -41,6 +41,10 @@ void WriteLandmarkModelProvenance(const std::string& model, const LandmarkModelP
 // file and field when it is malformed.
 std::optional<LandmarkModelProvenance> ReadLandmarkModelProvenance(const std::string& model);
 
+// STEM.kazemi.dat beside the avatar file: where a model trained for it is
+// found by default (LandmarkModelFor, pipeline/jobs/landmarks_job.h).
+std::string LandmarkModelBeside(const std::string& avatar_path);
+
 // Checks that `model` was trained for the avatar at `avatar_path` and the
 // scheme `scheme`. A scheme mismatch always throws ae::Error(kInput). An
 // avatar the model was not trained for, or a model without provenance,
