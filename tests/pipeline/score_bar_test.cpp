@@ -154,15 +154,25 @@ void CheckTheBar(Scores& scores, const std::vector<std::string>& degraded,
   }
 }
 
-TEST(ScoreBar, DemoTestSet) {
-  const std::string cache = test::FreshTmpDir("bar") + "/cache";
+// scores[detector][model] for "copy" and `degraded` with both detectors, one
+// set of sessions per detector; `score` is ScoreModel or ScoreNeuralModel.
+Scores ScoreAll(const std::vector<std::string>& degraded,
+                std::vector<MetricValue> (*score)(const std::string&, const std::string&,
+                                                  const std::string&, Sessions*),
+                const std::string& cache) {
   Scores scores;
   for (const char* detector : {"oracle", "image"}) {
     Sessions sessions;
-    scores[detector]["copy"] = ScoreModel("copy", detector, cache, &sessions);
-    for (const std::string& m : kDegraded)
-      scores[detector][m] = ScoreModel(m, detector, cache, &sessions);
+    scores[detector]["copy"] = score("copy", detector, cache, &sessions);
+    for (const std::string& m : degraded)
+      scores[detector][m] = score(m, detector, cache, &sessions);
   }
+  return scores;
+}
+
+TEST(ScoreBar, DemoTestSet) {
+  const std::string cache = test::FreshTmpDir("bar") + "/cache";
+  Scores scores = ScoreAll(kDegraded, ScoreModel, cache);
 
   std::printf("\nDemo test set (%zu sequences, frames %s each), pooled:\n", kSequences.size(),
               kWindow);
@@ -207,13 +217,7 @@ std::vector<MetricValue> ScoreNeuralModel(const std::string& model, const std::s
 
 TEST(ScoreBar, NeuralDemo) {
   const std::string cache = test::FreshTmpDir("neural_bar") + "/cache";
-  Scores scores;
-  for (const char* detector : {"oracle", "image"}) {
-    Sessions sessions;
-    scores[detector]["copy"] = ScoreNeuralModel("copy", detector, cache, &sessions);
-    for (const std::string& m : kCodeDegraded)
-      scores[detector][m] = ScoreNeuralModel(m, detector, cache, &sessions);
-  }
+  Scores scores = ScoreAll(kCodeDegraded, ScoreNeuralModel, cache);
   std::printf("\nNeural demo (amara_dam, frames %s of the encoded window):\n", kNeuralWindow);
   CheckTheBar(scores, kCodeDegraded, kCodeFamilies);
   // The window has closed and open frames, so closure F1 can tell (it could
