@@ -23,23 +23,8 @@ std::string DoubleText(double v) {
 
 }  // namespace
 
-void ExactSum::Add(double v) {
-  if (!std::isfinite(v) || std::fabs(v) >= 0x1p80)
-    throw InternalError("ExactSum::Add: value " + DoubleText(v) +
-                        ": must be finite with |v| < 2^80");
-  // Scaling by a power of two is exact. From 2^52 on every double is an
-  // integer; below, the rounding is done by hand (floor and the exact
-  // fractional part), so it is ties-to-even whatever the rounding mode.
-  const double scaled = v * 0x1p40;
-  if (std::fabs(scaled) >= 0x1p52) {
-    raw_ += static_cast<__int128>(scaled);
-    return;
-  }
-  const double floor = std::floor(scaled);
-  const double frac = scaled - floor;  // exact, in [0, 1)
-  int64_t r = static_cast<int64_t>(floor);
-  if (frac > 0.5 || (frac == 0.5 && (r & 1) != 0)) ++r;
-  raw_ += r;
+void ExactSum::ThrowOutOfRange(double v) {
+  throw InternalError("ExactSum::Add: value " + DoubleText(v) + ": must be finite with |v| < 2^80");
 }
 
 double ExactSum::value() const {

@@ -2,6 +2,7 @@
 // combine across frame ranges, shards and sequences bit for bit.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -18,8 +19,29 @@ class ExactSum {
   static constexpr int kFractionBits = 40;
 
   // `v` must be finite with |v| < 2^80; otherwise throws ae::Error(kInternal).
-  // The rounding does not depend on the floating-point rounding mode.
-  void Add(double v);
+  // The rounding does not depend on the floating-point rounding mode. Inline:
+  // the geometry metrics add four values per upper-face vertex and frame.
+  void Add(double v) {
+    if (!(std::fabs(v) < 0x1p80)) ThrowOutOfRange(v);  // also NaN
+    // Scaling by a power of two is exact. From 2^52 on every double is an
+    // integer; below, the rounding is done by hand (floor from the exact
+    // truncation, and the exact fractional part), so it is ties-to-even
+    // whatever the rounding mode.
+    const double scaled = v * 0x1p40;
+    if (std::fabs(scaled) >= 0x1p52) {
+      raw_ += static_cast<__int128>(scaled);
+      return;
+    }
+    // Branch-free (the fractions are random, so branches mispredict).
+    int64_t r = static_cast<int64_t>(scaled);  // towards zero, exact
+    double floor = static_cast<double>(r);     // exact: |r| < 2^52
+    const bool above = floor > scaled;         // a negative non-integer
+    r -= above;
+    floor -= above ? 1.0 : 0.0;
+    const double frac = scaled - floor;  // in [0, 1]; 1 only by rounding a tiny negative
+    r += (frac > 0.5) | ((frac == 0.5) & ((r & 1) != 0));
+    raw_ += r;
+  }
   void Add(const ExactSum& other) { raw_ += other.raw_; }
   // Removes a partial sum added before, exactly (e.g. a prefix-sum difference).
   void Subtract(const ExactSum& other) { raw_ -= other.raw_; }
@@ -47,6 +69,7 @@ class ExactSum {
   }
 
  private:
+  [[noreturn]] static void ThrowOutOfRange(double v);
   __int128 raw_ = 0;
 };
 

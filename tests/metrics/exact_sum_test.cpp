@@ -114,6 +114,43 @@ TEST(ExactSum, RoundsTiesToEven) {
   EXPECT_EQ(raw(std::numeric_limits<double>::denorm_min()), "0");
 }
 
+// The rounding as first written (std::floor and the exact fractional part),
+// which the inline Add must reproduce on every value.
+__int128 ReferenceRaw(double v) {
+  const double scaled = v * 0x1p40;
+  if (std::fabs(scaled) >= 0x1p52) return static_cast<__int128>(scaled);
+  const double floor = std::floor(scaled);
+  const double frac = scaled - floor;
+  int64_t r = static_cast<int64_t>(floor);
+  if (frac > 0.5 || (frac == 0.5 && (r & 1) != 0)) ++r;
+  return r;
+}
+
+TEST(ExactSum, AddRoundsAsTheFloorFormulaDoes) {
+  std::vector<double> values = RandomValues(200000, 7);
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<int64_t> units(-(int64_t{1} << 53), int64_t{1} << 53);
+  for (int i = 0; i < 100000; ++i) {
+    // Exact ties and near-ties at every magnitude up to the 2^52 switch.
+    const double k = static_cast<double>(units(rng) >> (i % 50));
+    values.push_back(std::ldexp(k + 0.5, -40));
+    values.push_back(std::ldexp(k, -41));
+    values.push_back(std::nextafter(std::ldexp(k + 0.5, -40), 0.0));
+  }
+  for (double v : {0.0, -0.0, 1e-300, -1e-300, 0x1p12, -0x1p12, std::nextafter(0x1p12, 0.0),
+                   -std::nextafter(0x1p12, 0.0), 0x1p79, -0x1p79})
+    values.push_back(v);
+  for (double v : values) {
+    ExactSum s;
+    s.Add(v);
+    ExactSum want;
+    const __int128 r = ReferenceRaw(v);
+    want = ExactSum::FromParts(static_cast<int64_t>(r >> 64),
+                               static_cast<int64_t>(static_cast<uint64_t>(r)));
+    ASSERT_EQ(s.ToString(), want.ToString()) << "value " << v;
+  }
+}
+
 TEST(ExactSum, ValueRoundsToNearestDouble) {
   // raw = 2^100 + 2^47 + 1: just above half an ulp of 2^100 (2^48), so the
   // nearest double is 2^100 + 2^48; the value is that times 2^-40.
