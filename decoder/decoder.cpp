@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "decoder/error.h"
+#include "decoder/neural/neural_model.h"
 #include "decoder/neural/neural_network.h"
 #include "decoder/vertex_normals.h"
 
@@ -43,7 +44,7 @@ void ClampRect(const TextureBasisLayer& l, Texture* dst) {
 
 }  // namespace
 
-Decoder::Decoder(const Avatar& avatar) : avatar_(avatar) {
+Decoder::Decoder(const Avatar& avatar, DecodeOutputs outputs) : avatar_(avatar), outputs_(outputs) {
   layers_of_coefficient_.resize(avatar.coefficient_names.size());
   std::vector<bool> used(avatar.textures.size(), false);
   for (size_t i = 0; i < avatar.texture_basis.size(); ++i) {
@@ -99,6 +100,18 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
   }
 
   frame->positions.assign(avatar_.positions.begin(), avatar_.positions.end());
+  if (outputs_ == DecodeOutputs::kPositions) {
+    for (size_t c = 0; c < d; ++c) {
+      const float w = weights[c];
+      if (w == 0.0f) continue;
+      const MorphTarget& t = avatar_.targets[c];
+      for (size_t i = 0; i < t.vertices.size(); ++i)
+        frame->positions[t.vertices[i]] += w * t.d_position[i];
+    }
+    frame->normals.clear();
+    if (lip_contact_) lip_contact_->Apply(&frame->positions, nullptr);
+    return;
+  }
   frame->normals.assign(avatar_.normals.begin(), avatar_.normals.end());
   if (frame->normal_dirty.size() != avatar_.positions.size())
     frame->normal_dirty.assign(avatar_.positions.size(), 0);
@@ -175,6 +188,10 @@ void Decoder::DecodePositions(const float* coords, Frame* frame) const {
     const glm::vec3 p(coords[3 * v], coords[3 * v + 1], coords[3 * v + 2]);
     frame->positions[v] = avatar_.template_to_world_is_identity ? p : m * p;
   }
+  if (outputs_ == DecodeOutputs::kPositions) {
+    frame->normals.clear();
+    return;
+  }
   AreaWeightedNormals(frame->positions, avatar_.indices, avatar_.normals, &frame->normals);
 }
 
@@ -189,6 +206,23 @@ void Decoder::DecodeBatch(const float* weights, size_t count, int n, Frame* fram
   network_->Decode(weights, n, frames, context, first_frame);
   if (lip_contact_)
     for (int i = 0; i < n; ++i) lip_contact_->Apply(&frames[i].positions, &frames[i].normals);
+}
+
+std::vector<uint8_t> Decoder::MovingVertices() const {
+  const size_t n = avatar_.positions.size();
+  if (avatar_.coefficient_kind == CoefficientKind::kPositions) return std::vector<uint8_t>(n, 1);
+  std::vector<uint8_t> moving(n, 0);
+  if (network_) {
+    const std::vector<int64_t>& listed = avatar_.neural->vertex_indices;
+    if (listed.empty()) return std::vector<uint8_t>(n, 1);
+    for (int64_t v : listed) moving[static_cast<size_t>(v)] = 1;
+  } else {
+    for (const MorphTarget& t : avatar_.targets)
+      for (uint32_t v : t.vertices) moving[v] = 1;
+  }
+  if (lip_contact_)
+    for (uint32_t v : lip_contact_->moved()) moving[v] = 1;
+  return moving;
 }
 
 int Decoder::preferred_batch() const { return network_ ? network_->batch() : 1; }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,6 +16,12 @@ namespace ae {
 
 class NeuralNetwork;  // decoder/neural/neural_network.h
 
+// What a decode produces. kPositions serves readers of geometry only (the
+// oracle's projection and visibility, the geometry metrics): positions are
+// the same bytes as with kAll; normals are left empty and textures are not
+// touched, except that a neural avatar's network computes all its outputs.
+enum class DecodeOutputs { kAll, kPositions };
+
 // Stateless apart from precomputed indices: one Decoder may serve several
 // threads, each decoding into its own Frame. For a neural avatar the
 // Decoder holds the imported network, whose calls are serialised: give each
@@ -22,7 +29,7 @@ class NeuralNetwork;  // decoder/neural/neural_network.h
 class Decoder {
  public:
   // Keeps a reference: `avatar` must outlive the decoder.
-  explicit Decoder(const Avatar& avatar);
+  explicit Decoder(const Avatar& avatar, DecodeOutputs outputs = DecodeOutputs::kAll);
 
   // Decodes one coefficient vector into `frame`, reusing its allocations. A
   // Frame carries bookkeeping for this avatar: reuse it only with decoders of
@@ -63,6 +70,13 @@ class Decoder {
 
   const Avatar& avatar() const { return avatar_; }
 
+  // One flag per vertex: 1 when a decoded position may differ from the rest
+  // position (Avatar::positions); a vertex flagged 0 decodes to its rest
+  // position bit for bit at any coefficients. Blendshapes: the morph targets'
+  // and the lip contact step's vertices; a neural decoder: its output
+  // vertices; an avatar whose coefficients are positions: every vertex.
+  std::vector<uint8_t> MovingVertices() const;
+
  private:
   // The kPositions decode of `coords` (3 V values, already checked finite).
   void DecodePositions(const float* coords, Frame* frame) const;
@@ -71,6 +85,7 @@ class Decoder {
                          long frame_index) const;
 
   const Avatar& avatar_;
+  DecodeOutputs outputs_;
   // Basis layer indices per coefficient, ascending.
   std::vector<std::vector<int>> layers_of_coefficient_;
   // Textures some basis layer changes (and that have pixels), ascending.

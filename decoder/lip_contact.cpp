@@ -118,6 +118,7 @@ void LipContactStep::Apply(std::vector<glm::vec3>* positions,
 
   // Normals: the change of the area-weighted normal of the vertex's
   // triangles, added to the decoded normal.
+  if (!normals) return;
   std::vector<glm::vec3>& nr = *normals;
   for (size_t k = 0; k < moved_.size(); ++k) {
     bool touched = false;

@@ -75,7 +75,11 @@ class LipContactStep {
   // shading follows the contact motion while a vertex the step does not move
   // keeps its decoded normal bit for bit. Cost: O(pairs + influence +
   // triangles around the influenced vertices).
+  // `normals` may be null: then only positions change (the same positions).
   void Apply(std::vector<glm::vec3>* positions, std::vector<glm::vec3>* normals) const;
+
+  // The vertices Apply may move, ascending; it never changes any other.
+  const std::vector<uint32_t>& moved() const { return moved_; }
 
  private:
   LipContact contact_;

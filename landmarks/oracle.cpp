@@ -118,4 +118,11 @@ void ProjectOracle(const Avatar& avatar, const Frame& frame, const Renderer& ren
   for (size_t i = 0; i < unoccluded.size(); ++i) visibility[i] &= unoccluded[i];
 }
 
+void ProjectOracle(const Avatar& avatar, const Frame& frame, const VisibilityScene& scene,
+                   float* xy, uint8_t* visibility) {
+  ProjectOracle(avatar, frame, scene.camera(), nullptr, OracleOptions{}, xy, visibility);
+  const std::vector<uint8_t> unoccluded = scene.Visible(AnchorPositions(avatar, frame));
+  for (size_t i = 0; i < unoccluded.size(); ++i) visibility[i] &= unoccluded[i];
+}
+
 }  // namespace ae

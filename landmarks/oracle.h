@@ -13,6 +13,7 @@
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/renderer.h"
+#include "render/visibility_scene.h"
 
 namespace ae {
 
@@ -51,5 +52,10 @@ void ProjectOracle(const Avatar& avatar, const Frame& frame, const CameraModel& 
 // `renderer` last rendered, which must be `frame`.
 void ProjectOracle(const Avatar& avatar, const Frame& frame, const Renderer& renderer, float* xy,
                    uint8_t* visibility);
+
+// The same, with visibility from a VisibilityScene last updated to `frame`:
+// the same points and flags as with a Renderer of the same options.
+void ProjectOracle(const Avatar& avatar, const Frame& frame, const VisibilityScene& scene,
+                   float* xy, uint8_t* visibility);
 
 }  // namespace ae

@@ -1,6 +1,8 @@
 add_library(ae_render
   camera.cpp
   renderer.cpp
+  occlusion_rays.cpp
+  visibility_scene.cpp
   image_io.cpp
 )
 target_link_libraries(ae_render
@@ -11,5 +13,7 @@ target_link_libraries(ae_render
 # let GCC vectorise them (inline sqrt without errno, if-conversion,
 # `#pragma omp simd` without the OpenMP runtime) and forbid FMA contraction, so
 # every clone and CameraModel (baseline ISA) compute bit-identical results.
-set_source_files_properties(renderer.cpp PROPERTIES
+# occlusion_rays.cpp builds the rays Renderer::Visible always built inside
+# renderer.cpp: the same flags keep them bit for bit.
+set_source_files_properties(renderer.cpp occlusion_rays.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fopenmp-simd;-ffp-contract=off")

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "decoder/error.h"
+#include "render/occlusion_rays.h"
 
 namespace ae {
 namespace {
@@ -1224,35 +1225,7 @@ const std::string& Renderer::embree_isa() const { return impl_->embree_isa; }
 const CameraModel& Renderer::camera() const { return impl_->camera; }
 
 std::vector<uint8_t> Renderer::Visible(const std::vector<glm::vec3>& points, float epsilon) const {
-  const Impl& im = *impl_;
-  std::vector<uint8_t> visible(points.size(), 0);
-  const glm::vec3 origin = im.camera.position();
-  RTCIntersectContext ictx;
-  rtcInitIntersectContext(&ictx);
-  for (size_t i = 0; i < points.size(); ++i) {
-    glm::vec2 pixel;
-    if (!im.camera.Project(points[i], &pixel)) continue;
-    const glm::vec3 d = points[i] - origin;
-    const float length = glm::length(d);
-    if (!(length > epsilon)) continue;
-    RTCRay ray;
-    ray.org_x = origin.x;
-    ray.org_y = origin.y;
-    ray.org_z = origin.z;
-    ray.dir_x = d.x / length;
-    ray.dir_y = d.y / length;
-    ray.dir_z = d.z / length;
-    ray.tnear = 0.0f;
-    ray.tfar = length - epsilon;
-    ray.time = 0.0f;
-    ray.mask = 0xFFFFFFFFu;
-    ray.id = 0;
-    ray.flags = 0;
-    rtcOccluded1(im.scene, &ictx, &ray);
-    // Embree sets tfar to -inf when the ray is occluded.
-    visible[i] = ray.tfar >= 0.0f ? 1 : 0;
-  }
-  return visible;
+  return VisibleFromCamera(impl_->scene, impl_->camera, points, epsilon);
 }
 
 }  // namespace ae

@@ -38,6 +38,7 @@
 #include "pipeline/scoring/frame_landmarks.h"
 #include "pipeline/scoring/model_provenance.h"
 #include "pipeline/scoring/score_command.h"
+#include "render/visibility_scene.h"
 
 namespace ae {
 namespace {
@@ -160,7 +161,7 @@ AvatarSetup LoadAvatarSetup(const ScoreJobOptions& o) {
   s.avatar_path = ResolveAvatar(o.avatar);
   LoadOptions lo;
   lo.avatar_descriptor = o.avatar_descriptor;
-  // The oracle reads no pixels (projection and Renderer::Visible are
+  // The oracle reads no pixels (projection and VisibilityScene::Visible are
   // geometry): a glTF avatar's images and texture basis are not loaded. A
   // neural avatar's decoder writes into its template's textures: loaded.
   if (o.detector == "oracle" && !IsNeuralAvatarPath(s.avatar_path)) {
@@ -250,19 +251,33 @@ Setup LoadItem(const AvatarSetup& a, const ScoreJobOptions& o, bool need_pred) {
 // One frame worker: its own decoder, frames, renderer and detector (none is
 // thread-safe), sharing the read-only AvatarSetup. It decodes preferred_batch()
 // frames at a time (a neural avatar's network runs on batches; 1 for the
-// others).
+// others). The image detector's worker has a renderer; the oracle's reads no
+// pixels, so it decodes positions only and tests visibility on a
+// VisibilityScene that refits only the triangles that can move.
 struct Worker {
   explicit Worker(AvatarSetup& s)
-      : decoder(s.avatar),
-        renderer(s.avatar, s.render),
-        pixels(renderer),
+      : decoder(s.avatar, s.method.image ? DecodeOutputs::kAll : DecodeOutputs::kPositions),
         landmarker(s.method),
         gt_frames(decoder.preferred_batch()),
         pred_frames(decoder.preferred_batch()),
-        dynamics(s.geometry.upper_face) {}
+        dynamics(s.geometry.upper_face) {
+    if (s.method.image) {
+      renderer = std::make_unique<Renderer>(s.avatar, s.render);
+      pixels = std::make_unique<OnDemandPixels>(*renderer);
+      // A network computes all its outputs anyway (DecodeOutputs).
+      if (s.avatar.coefficient_kind != CoefficientKind::kNeural)
+        geometry_decoder = std::make_unique<Decoder>(s.avatar, DecodeOutputs::kPositions);
+    } else {
+      visibility = std::make_unique<VisibilityScene>(s.avatar, decoder.MovingVertices(), s.render);
+    }
+  }
   Decoder decoder;
-  Renderer renderer;
-  OnDemandPixels pixels;  // the image detector's pixels, traced as it reads them
+  // The image detector's decoder for frames only the geometry metrics read
+  // (a cached GT): positions only. Null: `decoder` serves.
+  std::unique_ptr<Decoder> geometry_decoder;
+  std::unique_ptr<Renderer> renderer;           // image detector
+  std::unique_ptr<OnDemandPixels> pixels;       // its pixels, traced as it reads them
+  std::unique_ptr<VisibilityScene> visibility;  // oracle
   FrameLandmarker landmarker;
   std::vector<Frame> gt_frames, pred_frames;
   Image image;
@@ -271,11 +286,13 @@ struct Worker {
   double traced_blocks = 0;  // blocks the image detector had traced, summed over frames
 };
 
-// Decodes frames t .. t + n - 1 of `seq` into frames[0 .. n).
+// Decodes frames t .. t + n - 1 of `seq` into frames[0 .. n); with
+// `geometry_only`, the positions are all that will be read.
 void DecodeInto(Worker& w, const NpyArray& seq, const std::string& context, long t, int n,
-                Frame* frames) {
+                Frame* frames, bool geometry_only = false) {
   const size_t d = seq.cols();
-  w.decoder.DecodeBatch(seq.data.data() + static_cast<size_t>(t) * d, d, n, frames, context, t);
+  const Decoder& decoder = geometry_only && w.geometry_decoder ? *w.geometry_decoder : w.decoder;
+  decoder.DecodeBatch(seq.data.data() + static_cast<size_t>(t) * d, d, n, frames, context, t);
 }
 
 std::string CacheEntryDir(const ScoreJobOptions& o, const Setup& s) {
@@ -389,18 +406,26 @@ void WriteCachedGt(const AvatarSetup& a, const Setup& s, const std::string& entr
 bool Landmark(Worker& w, const AvatarSetup& a, const Frame& frame, bool full, int L, float* xy,
               uint8_t* vis) {
   const auto t0 = Clock::now();
+  if (w.visibility) {
+    w.visibility->Update(frame.positions);
+    const double refit_ms = w.visibility->last_update_ms();
+    ProjectOracle(a.avatar, frame, *w.visibility, xy, vis);
+    w.time.render_ms += refit_ms;
+    w.time.detect_ms += MsSince(t0) - refit_ms;
+    return true;
+  }
   bool found;
   double render_ms;
   if (full) {
-    w.renderer.Render(frame, &w.image);
+    w.renderer->Render(frame, &w.image);
     render_ms = MsSince(t0);
-    found = w.landmarker.Run(a.avatar, frame, w.renderer, w.image, L, xy, vis);
-    w.traced_blocks += static_cast<double>(w.pixels.blocks_total());
+    found = w.landmarker.Run(a.avatar, frame, *w.renderer, w.image, L, xy, vis);
+    w.traced_blocks += static_cast<double>(w.pixels->blocks_total());
   } else {
-    found = w.landmarker.RunOnDemand(a.avatar, frame, w.pixels, L, xy, vis);
-    const RenderTimings& rt = w.renderer.last_timings();
+    found = w.landmarker.RunOnDemand(a.avatar, frame, *w.pixels, L, xy, vis);
+    const RenderTimings& rt = w.renderer->last_timings();
     render_ms = rt.bvh_update_ms + rt.trace_shade_ms;
-    w.traced_blocks += static_cast<double>(w.pixels.blocks_traced());
+    w.traced_blocks += static_cast<double>(w.pixels->blocks_traced());
   }
   const double all_ms = MsSince(t0);
   w.time.render_ms += render_ms;
@@ -465,7 +490,7 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
         long t = s.begin + b0;  // the frame an error is ordered by
         try {
           auto t0 = Clock::now();
-          DecodeInto(w, s.gt, o.gt, t, k, w.gt_frames.data());
+          DecodeInto(w, s.gt, o.gt, t, k, w.gt_frames.data(), gt_cached);
           if (score_pred) DecodeInto(w, s.pred, o.pred, t, k, w.pred_frames.data());
           w.time.decode_ms += MsSince(t0);
           for (int j = 0; j < k; ++j) {
@@ -535,7 +560,7 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
   const long landmarked = (score_pred ? n : 0) + (gt_cached ? 0 : n);
   if (a.method.image && landmarked > 0)
     out.timings.traced_fraction = traced / (static_cast<double>(landmarked) *
-                                            static_cast<double>(pool[0]->pixels.blocks_total()));
+                                            static_cast<double>(pool[0]->pixels->blocks_total()));
   return out;
 }
 

@@ -30,3 +30,8 @@ ae_add_test(NAME render_gltf_variants_test SOURCES gltf_variants_test.cpp
 ae_add_test(NAME render_kernel_dispatch_test SOURCES kernel_dispatch_test.cpp
   LIBS ae_render ae_assets)
 add_dependencies(render_kernel_dispatch_test avatars)
+
+# The oracle's visibility scene against Renderer::Visible on the built-ins.
+ae_add_test(NAME render_visibility_scene_test SOURCES visibility_scene_test.cpp
+  LIBS ae_render ae_assets)
+add_dependencies(render_visibility_scene_test avatars demo_sequences)
