@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
       "\nframes/s = frames / frame-loop wall time (setup and loading excluded; the "
       "seconds column includes them). Stage times are ms per frame and worker; render = BVH "
       "refit + tracing (on demand: of the blocks the detector read; traced = their share of the "
-      "frame's pixels), landmarks = the detector without the tracing.\n");
+      "frame's pixels; oracle: the refit of the triangles that can move, "
+      "render/visibility_scene.h), "
+      "landmarks = the detector without the tracing (oracle: projection and occlusion rays).\n");
   return 0;
 }
