@@ -274,6 +274,11 @@ int main(int argc, char** argv) {
   crops_cmd->add_option("--model", crops.model, "Model placing the crops (default: installed)");
   crops_cmd->add_option("--region", crops.region, "Scheme region the network fits")
       ->capture_default_str();
+  crops_cmd
+      ->add_option("--cnn-stages", crops.cnn_stages,
+                   "Installed CNN stages of the region to run before cutting (stage N+1 trains "
+                   "on what stages 1..N hand it)")
+      ->capture_default_str();
   crops_cmd->add_option("--patch-size", crops.patch_size, "Patch side in pixels (even)")
       ->capture_default_str();
   crops_cmd->add_option("--scale", crops.scale, "Image pixels per patch pixel")

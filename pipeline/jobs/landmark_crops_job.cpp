@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -23,6 +24,8 @@ std::string LandmarkCropsOptions::Validate() const {
   if (patch_size < 8 || patch_size > 256 || patch_size % 2 != 0)
     return "--patch-size = " + std::to_string(patch_size) + ": must be even, in [8, 256]";
   if (scale < 1 || scale > 8) return "--scale = " + std::to_string(scale) + ": must be in [1, 8]";
+  if (cnn_stages < 0 || cnn_stages > 8)
+    return "--cnn-stages = " + std::to_string(cnn_stages) + ": must be in [0, 8]";
   if (jitter_copies < 0 || jitter_copies > 16)
     return "--jitter-copies = " + std::to_string(jitter_copies) + ": must be in [0, 16]";
   if (!(jitter_px >= 0 && jitter_px <= 64))
@@ -101,6 +104,17 @@ LandmarkCropsResult RunLandmarkCropsJob(const LandmarkCropsOptions& o) {
       DetectorOptions d;
       d.model = model;
       d.parts = InstalledPartModels(model, scheme);
+      if (o.cnn_stages > 0) {
+        // The installed stages' naming (InstalledCnnPartModels).
+        for (int stage = 1; stage <= o.cnn_stages; ++stage) {
+          const std::string path =
+              model + "." + o.region + ".cnn" + std::to_string(stage) + ".onnx";
+          if (!std::filesystem::exists(path))
+            throw UsageError("--cnn-stages = " + std::to_string(o.cnn_stages) + ": " + path +
+                             " does not exist");
+          d.cnn_parts.push_back(PartModel{path, indices});
+        }
+      }
       detector = std::make_unique<LandmarkDetector>(d);
       if (detector->points() != r.points)
         throw InputError(model + ": model has " + std::to_string(detector->points()) +
@@ -134,6 +148,7 @@ LandmarkCropsResult RunLandmarkCropsJob(const LandmarkCropsOptions& o) {
   j["version"] = 1;
   j["model"] = model;
   j["modelHash"] = detector ? detector->model_hash() : "";
+  j["cnnStages"] = o.cnn_stages;
   j["scheme"] = scheme_name;
   j["region"] = o.region;
   j["indices"] = indices;

@@ -30,6 +30,10 @@ struct LandmarkCropsOptions {
     return s;
   }();
   std::string model;  // the FacemarkKazemi model placing the patches; empty = installed
+  // How many of the model's installed CNN stages for `region` run before the
+  // patches are cut (0: the cascades alone). A stage N + 1 trains on what the
+  // first N hand it, the estimates it will refine when it runs.
+  int cnn_stages = 0;
   std::string region = "mouth";
   int patch_size = 32;  // P (landmarks/cnn_part.h)
   int scale = 1;        // s: image pixels per patch pixel

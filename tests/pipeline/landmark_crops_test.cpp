@@ -70,6 +70,44 @@ TEST(LandmarkCrops, WritesPatchesCentredOnTheEstimateDeterministically) {
     EXPECT_EQ(test::ReadWholeFile(dir + "/a/" + f), test::ReadWholeFile(dir + "/b/" + f)) << f;
 }
 
+// --cnn-stages N places the patches where the first N installed stages put
+// the points: the same renders and patches count, other estimates, recorded.
+TEST(LandmarkCrops, PlacesPatchesAfterTheFirstCnnStages) {
+  const std::string dir = test::FreshTmpDir("landmark_crops_stages");
+  LandmarkCropsOptions o = Small(dir + "/cascades");
+  o.jitter_copies = 0;
+  RunLandmarkCropsJob(o);
+  o.out = dir + "/after1";
+  o.cnn_stages = 1;
+  const LandmarkCropsResult r = RunLandmarkCropsJob(o);
+  ASSERT_EQ(r.patches, 2 * 2 * 32);
+  const NpyArray before = ReadNpy(dir + "/cascades/offsets.npy");
+  const NpyArray after = ReadNpy(dir + "/after1/offsets.npy");
+  ASSERT_EQ(before.shape, after.shape);
+  // The offsets to the oracle are from other patch centres, and smaller.
+  double sum_before = 0, sum_after = 0;
+  for (size_t i = 0; i < before.data.size(); ++i) {
+    sum_before += before.data[i] * before.data[i];
+    sum_after += after.data[i] * after.data[i];
+  }
+  EXPECT_NE(before.data, after.data);
+  EXPECT_LT(sum_after, sum_before);
+  EXPECT_NE(test::ReadWholeFile(dir + "/after1/crops.json").find("\"cnnStages\": 1"),
+            std::string::npos);
+
+  o.out = dir + "/after3";
+  o.cnn_stages = 3;
+  try {
+    RunLandmarkCropsJob(o);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kUsage);
+    EXPECT_NE(std::string(e.what()).find("mouth.cnn3.onnx does not exist"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir + "/after3"));
+}
+
 TEST(LandmarkCrops, RefusesBadOptionsAndLeavesNoOutput) {
   const std::string dir = test::FreshTmpDir("landmark_crops_bad") + "/out";
   LandmarkCropsOptions o = Small(dir);
