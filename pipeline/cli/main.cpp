@@ -794,6 +794,8 @@ int main(int argc, char** argv) {
     } else if (*anchor_cmd) {
       const ae::AnchorJobResult r = ae::RunAnchorJob(anchor);
       std::cout << ae::AnchorSummaryText(r);
+      for (const std::string& w : r.warnings)
+        std::fprintf(stderr, "avatar-eval: warning: %s\n", w.c_str());
       std::fprintf(stderr, "wrote %s (%zu anchors, scheme %s) in %.1f s\n", anchor.out.c_str(),
                    r.fit.anchors.size(), r.scheme.c_str(), r.seconds);
     } else if (*info_cmd) {

@@ -141,6 +141,7 @@ AnchorJobResult RunAnchorJob(const AnchorJobOptions& o) {
     r.lip_open.push_back(open.empty() ? std::numeric_limits<double>::quiet_NaN()
                                       : glm::length(open[u] - open[l]));
   }
+  r.warnings = LipPairWarnings(r);
 
   if (!o.overlay.empty()) {
     // The overlay is for looking at: a camera whose far plane would clip
@@ -167,6 +168,28 @@ AnchorJobResult RunAnchorJob(const AnchorJobOptions& o) {
   WriteFileAtomic(o.out, text);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+std::vector<std::string> LipPairWarnings(const AnchorJobResult& r) {
+  std::vector<double> opens;
+  for (double v : r.lip_open)
+    if (!std::isnan(v)) opens.push_back(v);
+  std::vector<std::string> out;
+  if (opens.size() < 2) return out;
+  std::nth_element(opens.begin(), opens.begin() + opens.size() / 2, opens.end());
+  const double median = opens[opens.size() / 2];
+  const double mm = 1000.0 * r.source_metres_per_unit;
+  for (size_t k = 0; k < r.lip_names.size(); ++k) {
+    if (std::isnan(r.lip_open[k]) || !(r.lip_open[k] < 0.1 * median)) continue;
+    char line[320];
+    std::snprintf(line, sizeof(line),
+                  "inner lip %s: the anchors open only %.3f mm at jawOpen = 1 (the pairs' "
+                  "median: %.3f mm), so they sit on one point or one lip and this pair cannot "
+                  "show closure; check the overlay, or place them by hand in the sidecar",
+                  r.lip_names[k].c_str(), r.lip_open[k] * mm, median * mm);
+    out.push_back(line);
+  }
+  return out;
 }
 
 std::string AnchorSummaryText(const AnchorJobResult& r) {

@@ -36,6 +36,10 @@ struct AnchorJobResult {
   // latter NaN when the avatar has no jawOpen).
   std::vector<std::string> lip_names;
   std::vector<double> lip_rest, lip_open;
+  // One line per inner-lip pair that does not separate at jawOpen = 1 (its
+  // gap under a tenth of the pairs' median opening): both anchors on one
+  // point or one lip, so closure cannot be read from that pair.
+  std::vector<std::string> warnings;
   double seconds = 0;
 };
 
@@ -44,6 +48,9 @@ struct AnchorJobResult {
 // kIo for an --out / --overlay whose folder does not exist, kInput for a head
 // without triangles.
 AnchorJobResult RunAnchorJob(const AnchorJobOptions& options);
+
+// AnchorJobResult::warnings of a result's lip gaps.
+std::vector<std::string> LipPairWarnings(const AnchorJobResult& result);
 
 // The lines `anchor` prints: fit residuals, transfer distances and lip gaps,
 // each in target units and in mm at the source head's scale.

@@ -248,5 +248,26 @@ TEST(AnchorFit, OptionsNameTheBrokenField) {
   EXPECT_EQ(f.Validate(), "AnchorFitOptions.trim = 0.000000: must be in (0, 1]");
 }
 
+// A pair that does not separate when the jaw opens is named, with its gap
+// and the median; pairs that open, and a head without jawOpen, warn nothing.
+TEST(AnchorJob, WarnsOfAnInnerLipPairThatDoesNotOpen) {
+  AnchorJobResult r;
+  r.source_metres_per_unit = 0.01;  // centimetre units
+  r.lip_names = {"a_u/a_l", "b_u/b_l", "c_u/c_l", "d_u/d_l"};
+  r.lip_rest = {0, 0, 0, 0};
+  r.lip_open = {1.0, 1.2, 0.0, 1.1};  // cm
+  const std::vector<std::string> w = LipPairWarnings(r);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("inner lip c_u/c_l: the anchors open only 0.000 mm at jawOpen = 1 (the "
+                      "pairs' median: 11.000 mm)"),
+            std::string::npos)
+      << w[0];
+  r.lip_open = {1.0, 1.2, 0.2, 1.1};
+  EXPECT_TRUE(LipPairWarnings(r).empty());
+  const double nan = std::nan("");
+  r.lip_open = {nan, nan, nan, nan};
+  EXPECT_TRUE(LipPairWarnings(r).empty());
+}
+
 }  // namespace
 }  // namespace ae
