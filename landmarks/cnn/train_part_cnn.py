@@ -161,9 +161,10 @@ def main():
         "region": info["region"], "points": k, "patchSize": p, "scale": scale, "passes": a.passes,
         "scheme": info["scheme"],
         "recipe": {
-            "crops": {kk: info[kk] for kk in ("avatars", "framesPerAvatar", "mix", "expressionSeed",
-                                               "jitterSeed", "jitterCopies", "jitterPx", "mirror", "scale",
-                                               "modelHash")},
+            "crops": dict({kk: info[kk] for kk in ("avatars", "framesPerAvatar", "mix", "expressionSeed",
+                                                    "jitterSeed", "jitterCopies", "jitterPx", "mirror", "scale",
+                                                    "modelHash")},
+                          cnnStages=info.get("cnnStages", 0)),
             "train": {"epochs": a.epochs, "batch": a.batch, "lr": a.lr,
                       "weightDecay": a.weight_decay, "widths": widths,
                       "hiddenWeight": a.hidden_weight, "valFraction": a.val_fraction,
