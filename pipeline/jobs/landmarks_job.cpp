@@ -10,6 +10,7 @@
 #include "decoder/decoder.h"
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
+#include "decoder/neural/neural_model.h"
 #include "landmarks/landmarks.h"
 #include "landmarks/oracle.h"
 #include "landmarks/overlay.h"
@@ -19,6 +20,7 @@
 #include "pipeline/io/staged_output.h"
 #include "pipeline/scoring/model_provenance.h"
 #include "render/image_io.h"
+#include "render/visibility_scene.h"
 
 namespace ae {
 namespace {
@@ -185,8 +187,16 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     info.source = "images " + o.images;
   } else {
     const std::string path = ResolveAvatar(o.avatar);
+    // The oracle without overlays reads no pixels: as in score, positions
+    // only and a visibility scene that refits only what can move (the same
+    // points and flags as a render's, render/visibility_scene.h).
+    const bool geometry_only = o.detector == "oracle" && !overlays;
     LoadOptions lo;
     lo.avatar_descriptor = o.avatar_descriptor;
+    if (geometry_only && !IsNeuralAvatarPath(path)) {
+      lo.load_images = false;
+      lo.load_texture_basis = false;
+    }
     Avatar avatar = LoadAvatar(path, lo);
     scheme = ApplyAvatarLandmarks(path, o.anchors, &avatar).scheme;
     make_detector(scheme, path);
@@ -195,10 +205,15 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     if (!model_warning.empty())
       result.warning += (result.warning.empty() ? "" : "; ") + model_warning;
     RenderOptions ro = o.render;
-    // The detector reads colour only; the oracle's visibility is Renderer::Visible.
+    // The detector reads colour only; the oracle's visibility is an occlusion ray.
     ro.aovs = false;
-    Decoder decoder(avatar);
-    Renderer renderer(avatar, ro);
+    const Decoder decoder(avatar, geometry_only ? DecodeOutputs::kPositions : DecodeOutputs::kAll);
+    std::unique_ptr<Renderer> renderer;
+    std::unique_ptr<VisibilityScene> visibility;
+    if (geometry_only)
+      visibility = std::make_unique<VisibilityScene>(avatar, decoder.MovingVertices(), ro);
+    else
+      renderer = std::make_unique<Renderer>(avatar, ro);
     Frame frame;
     std::vector<float> weights, oxy(2 * scheme.size());
     std::vector<uint8_t> ovis(scheme.size());
@@ -209,8 +224,13 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     for (long t = frames.begin(); t < frames.end(); ++t) {
       frames.Weights(t, &weights);
       decoder.Decode(weights.data(), weights.size(), &frame, frames.context(), t);
-      renderer.Render(frame, &image);
-      if (!detector) ProjectOracle(avatar, frame, renderer, oxy.data(), ovis.data());
+      if (visibility) {
+        visibility->Update(frame.positions);
+        ProjectOracle(avatar, frame, *visibility, oxy.data(), ovis.data());
+      } else {
+        renderer->Render(frame, &image);
+        if (!detector) ProjectOracle(avatar, frame, *renderer, oxy.data(), ovis.data());
+      }
       process(static_cast<int>(t - frames.begin()), t, image, oxy.data(), ovis.data());
       progress.Update(t - frames.begin() + 1);
     }

@@ -20,6 +20,7 @@ ae_add_test(NAME landmarks_mesh_closest_point_test SOURCES mesh_closest_point_te
 if(TARGET ae_pipeline)
   ae_add_test(NAME landmarks_job_test SOURCES landmarks_job_test.cpp
     LIBS ae_pipeline nlohmann_json::nlohmann_json)
+  add_dependencies(landmarks_job_test avatars demo_sequences)
   # The issue-4 accuracy bar on the 1,002-frame held-out bench, with the
   # shipped model (the `landmark_model` target installs it).
   ae_add_test(NAME landmarks_accuracy_test SOURCES accuracy_test.cpp

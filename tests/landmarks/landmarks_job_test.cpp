@@ -50,6 +50,27 @@ TEST(LandmarksJobTest, OracleOnASetWritesArraysSidecarAndOverlay) {
   EXPECT_GT(c[2], 0.9f);
 }
 
+// Without overlays the oracle reads no pixels (positions only and a
+// visibility scene); the points and flags are those of the rendering path.
+TEST(LandmarksJobTest, OracleWithoutOverlaysGivesTheRenderingPathsBytes) {
+  const std::string dir = test::FreshTmpDir("job_oracle_geometry");
+  LandmarksJobOptions o;
+  o.avatar = "kenji";
+  // Demo motion, and the random tail of the demo predictions (noise).
+  o.coeffs = std::string(AE_ASSET_DIR) + "/demo/predictions/noise_0.10/kenji_conversation.npy";
+  o.frames = "600:640";
+  o.detector = "oracle";
+  o.out = dir + "/geometry";
+  RunLandmarksJob(o);
+  o.out = dir + "/rendered";
+  o.overlay_dir = dir + "/overlay";
+  RunLandmarksJob(o);
+  for (const char* f : {".npy", "_visibility.npy", "_found.npy"})
+    EXPECT_EQ(test::ReadWholeFile(dir + "/geometry" + f),
+              test::ReadWholeFile(dir + "/rendered" + f))
+        << f;
+}
+
 TEST(LandmarksJobTest, BadOptionsAreUsageErrors) {
   LandmarksJobOptions o;
   o.out = "x";
