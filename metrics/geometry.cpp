@@ -434,6 +434,9 @@ void UpperFaceDynamics::AddFrame(const std::vector<glm::vec3>& neutral,
   CheckFrameSize(vertices_, neutral.size(), "upper-face dynamics");
   for (size_t i = 0; i < vertices_.size(); ++i) {
     const uint32_t v = vertices_[i];
+    // At rest in both frames (a vertex no coefficient moves): both
+    // displacements are exactly 0 and would add exact zeros.
+    if (gt[v] == neutral[v] && pred[v] == neutral[v]) continue;
     const glm::dvec3 n = ToDouble(neutral[v]);
     const double d_gt = Length((ToDouble(gt[v]) - n) * kMmPerMetre);
     const double d_pred = Length((ToDouble(pred[v]) - n) * kMmPerMetre);
