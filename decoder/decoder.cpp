@@ -100,21 +100,14 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
   }
 
   frame->positions.assign(avatar_.positions.begin(), avatar_.positions.end());
-  if (outputs_ == DecodeOutputs::kPositions) {
-    for (size_t c = 0; c < d; ++c) {
-      const float w = weights[c];
-      if (w == 0.0f) continue;
-      const MorphTarget& t = avatar_.targets[c];
-      for (size_t i = 0; i < t.vertices.size(); ++i)
-        frame->positions[t.vertices[i]] += w * t.d_position[i];
-    }
+  const bool normals = outputs_ == DecodeOutputs::kAll;
+  if (normals) {
+    frame->normals.assign(avatar_.normals.begin(), avatar_.normals.end());
+    if (frame->normal_dirty.size() != avatar_.positions.size())
+      frame->normal_dirty.assign(avatar_.positions.size(), 0);
+  } else {
     frame->normals.clear();
-    if (lip_contact_) lip_contact_->Apply(&frame->positions, nullptr);
-    return;
   }
-  frame->normals.assign(avatar_.normals.begin(), avatar_.normals.end());
-  if (frame->normal_dirty.size() != avatar_.positions.size())
-    frame->normal_dirty.assign(avatar_.positions.size(), 0);
 
   bool any_normal = false;
   for (size_t c = 0; c < d; ++c) {
@@ -123,7 +116,7 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
     const MorphTarget& t = avatar_.targets[c];
     for (size_t i = 0; i < t.vertices.size(); ++i)
       frame->positions[t.vertices[i]] += w * t.d_position[i];
-    if (!t.d_normal.empty()) {
+    if (normals && !t.d_normal.empty()) {
       any_normal = true;
       for (size_t i = 0; i < t.vertices.size(); ++i) {
         frame->normals[t.vertices[i]] += w * t.d_normal[i];
@@ -145,9 +138,9 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
     }
   }
 
-  if (lip_contact_) lip_contact_->Apply(&frame->positions, &frame->normals);
+  if (lip_contact_) lip_contact_->Apply(&frame->positions, normals ? &frame->normals : nullptr);
 
-  if (basis_textures_.empty()) return;
+  if (!normals || basis_textures_.empty()) return;  // kPositions leaves textures untouched
   if (frame->textures.size() != avatar_.textures.size()) {
     frame->textures.assign(avatar_.textures.size(), Texture{});
     frame->applied_layers.clear();
