@@ -62,13 +62,18 @@ std::vector<glm::vec3> SurfacePoints(const Avatar& a, const Frame& f, std::mt199
   return points;
 }
 
+// A built-in avatar as the oracle loads it: geometry, no images.
+Avatar GeometryOf(const std::string& name) {
+  LoadOptions lo;
+  lo.load_images = false;
+  lo.load_texture_basis = false;
+  return LoadAvatar(ResolveAvatar(name), lo);
+}
+
 TEST(VisibilityScene, AnswersAsTheRendererDoesOnEveryBuiltinAvatar) {
   for (const std::string& name : BuiltinAvatarNames()) {
     SCOPED_TRACE(name);
-    LoadOptions lo;
-    lo.load_images = false;
-    lo.load_texture_basis = false;
-    const Avatar a = LoadAvatar(ResolveAvatar(name), lo);
+    const Avatar a = GeometryOf(name);
     RenderOptions o;
     o.threads = 1;
     o.aovs = false;
@@ -106,10 +111,7 @@ TEST(VisibilityScene, AnswersAsTheRendererDoesOnEveryBuiltinAvatar) {
 TEST(VisibilityScene, UnflaggedVerticesDecodeToTheirRestPositions) {
   for (const std::string& name : BuiltinAvatarNames()) {
     SCOPED_TRACE(name);
-    LoadOptions lo;
-    lo.load_images = false;
-    lo.load_texture_basis = false;
-    const Avatar a = LoadAvatar(ResolveAvatar(name), lo);
+    const Avatar a = GeometryOf(name);
     const Decoder d(a, DecodeOutputs::kPositions);
     const std::vector<uint8_t> moving = d.MovingVertices();
     ASSERT_EQ(moving.size(), a.positions.size());
@@ -134,10 +136,7 @@ TEST(VisibilityScene, UnflaggedVerticesDecodeToTheirRestPositions) {
 }
 
 TEST(VisibilityScene, RefusesFlagsOfAnotherMesh) {
-  LoadOptions lo;
-  lo.load_images = false;
-  lo.load_texture_basis = false;
-  const Avatar a = LoadAvatar(ResolveAvatar("amara"), lo);
+  const Avatar a = GeometryOf("amara");
   try {
     VisibilityScene scene(a, std::vector<uint8_t>(a.positions.size() - 1, 1), RenderOptions{});
     FAIL() << "no error";
