@@ -1,6 +1,7 @@
 add_library(ae_render
   camera.cpp
   renderer.cpp
+  embree_device.cpp
   occlusion_rays.cpp
   visibility_scene.cpp
   image_io.cpp

@@ -13,12 +13,14 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "decoder/error.h"
+#include "render/embree_device.h"
 #include "render/occlusion_rays.h"
 
 namespace ae {
@@ -868,35 +870,22 @@ struct Renderer::Impl {
         camera(a.camera ? *a.camera : DefaultCamera(a, o.width, o.height), o.width, o.height),
         arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic) {}
 
+  // The device (a member) is released after the scene and geometry.
   ~Impl() {
     if (geometry) rtcReleaseGeometry(geometry);
     if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
   }
 
-  void CheckEmbree(const char* what) {
-    const RTCError code = rtcGetDeviceError(device);
-    if (code == RTC_ERROR_NONE) return;
-    std::string message;
-    {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      message = error_message;
-    }
-    throw InternalError("embree: " + std::string(what) + " failed: error " +
-                        std::to_string(static_cast<int>(code)) +
-                        (message.empty() ? "" : " (" + message + ")"));
-  }
+  void CheckEmbree(const char* what) { device->Check(what); }
 
   const Avatar& avatar;
   RenderOptions options;
   std::string embree_isa = ResolvedEmbreeIsa(options);
   CameraModel camera;
   tbb::task_arena arena;
-  RTCDevice device = nullptr;
+  std::unique_ptr<EmbreeDevice> device;
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;
-  std::mutex error_mutex;
-  std::string error_message;
 
   // Embree reads vertices with 16-byte loads: 3 floats per vertex + 1 pad.
   std::vector<float> vertices;
@@ -1040,24 +1029,12 @@ Renderer::Renderer(const Avatar& avatar, const RenderOptions& options) {
   }
   im.shadow_epsilon = std::max(1e-5f * glm::length(hi - lo), 1e-7f);
 
-  const std::string config = "isa=" + ResolvedEmbreeIsa(options);
-  im.device = rtcNewDevice(config.c_str());
-  if (!im.device)
-    throw InternalError("embree: rtcNewDevice failed: error " +
-                        std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))));
-  rtcSetDeviceErrorFunction(
-      im.device,
-      [](void* user, RTCError, const char* str) {
-        Impl* self = static_cast<Impl*>(user);
-        std::lock_guard<std::mutex> lock(self->error_mutex);
-        if (self->error_message.empty() && str) self->error_message = str;
-      },
-      &im);
-  im.scene = rtcNewScene(im.device);
+  im.device = std::make_unique<EmbreeDevice>(ResolvedEmbreeIsa(options));
+  im.scene = rtcNewScene(im.device->get());
   // DYNAMIC + REFIT: commits refit the BVH instead of rebuilding it.
   rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_DYNAMIC);
   rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_LOW);
-  im.geometry = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  im.geometry = rtcNewGeometry(im.device->get(), RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetGeometryBuildQuality(im.geometry, RTC_BUILD_QUALITY_REFIT);
   im.vertices.assign(3 * nv + 1, 0.0f);
   std::memcpy(im.vertices.data(), avatar.positions.data(), nv * sizeof(glm::vec3));

@@ -5,10 +5,11 @@
 
 #include <chrono>
 #include <cstring>
-#include <mutex>
+#include <memory>
 #include <string>
 
 #include "decoder/error.h"
+#include "render/embree_device.h"
 #include "render/occlusion_rays.h"
 
 namespace ae {
@@ -18,27 +19,20 @@ struct VisibilityScene::Impl {
       : avatar(a),
         camera(a.camera ? *a.camera : DefaultCamera(a, o.width, o.height), o.width, o.height),
         arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic) {}
+  // The device (a member) is released after the scene and geometries.
   ~Impl() {
     for (RTCGeometry g : {moving_geometry, rest_geometry})
       if (g) rtcReleaseGeometry(g);
     if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
   }
 
-  void CheckEmbree(const char* what) {
-    const RTCError code = rtcGetDeviceError(device);
-    if (code == RTC_ERROR_NONE) return;
-    std::lock_guard<std::mutex> lock(error_mutex);
-    throw InternalError("embree: visibility scene: " + std::string(what) + " failed: error " +
-                        std::to_string(static_cast<int>(code)) +
-                        (error_message.empty() ? "" : " (" + error_message + ")"));
-  }
+  void CheckEmbree(const char* what) { device->Check(std::string("visibility scene: ") + what); }
 
   // A triangle geometry over `vertices` (3 floats each, plus the pad Embree's
   // 16-byte loads need) with local indices; REFIT as in the Renderer, so its
   // leaves are the Renderer's kind.
   RTCGeometry Geometry(const std::vector<float>& vertices, const std::vector<uint32_t>& indices) {
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCGeometry g = rtcNewGeometry(device->get(), RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_REFIT);
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices.data(), 0,
                                3 * sizeof(float), (vertices.size() - 1) / 3);
@@ -54,11 +48,9 @@ struct VisibilityScene::Impl {
   const Avatar& avatar;
   CameraModel camera;
   tbb::task_arena arena;
-  RTCDevice device = nullptr;
+  std::unique_ptr<EmbreeDevice> device;
   RTCScene scene = nullptr;
   RTCGeometry moving_geometry = nullptr, rest_geometry = nullptr;
-  std::mutex error_mutex;
-  std::string error_message;
   // The moving geometry's vertices (the avatar's index of each) and their
   // positions; the rest geometry's positions, never changed.
   std::vector<uint32_t> moving_source;
@@ -110,20 +102,8 @@ VisibilityScene::VisibilityScene(const Avatar& avatar, const std::vector<uint8_t
   gather(im.moving_source, &im.moving_vertices);
   gather(rest_source, &im.rest_vertices);
 
-  const std::string config = "isa=" + ResolvedEmbreeIsa(options);
-  im.device = rtcNewDevice(config.c_str());
-  if (!im.device)
-    throw InternalError("embree: rtcNewDevice failed: error " +
-                        std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))));
-  rtcSetDeviceErrorFunction(
-      im.device,
-      [](void* user, RTCError, const char* str) {
-        Impl* self = static_cast<Impl*>(user);
-        std::lock_guard<std::mutex> lock(self->error_mutex);
-        if (self->error_message.empty() && str) self->error_message = str;
-      },
-      &im);
-  im.scene = rtcNewScene(im.device);
+  im.device = std::make_unique<EmbreeDevice>(ResolvedEmbreeIsa(options));
+  im.scene = rtcNewScene(im.device->get());
   // DYNAMIC + LOW: a two-level BVH, so a commit refits the geometries that
   // changed and rebuilds only the top level over (at most) two objects.
   rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_DYNAMIC);
