@@ -70,22 +70,41 @@ bool CnnPatchCorner(float x, float y, int block, int* x0, int* y0) {
   return true;
 }
 
-void AppendCnnPatch(const Image& image, int x0, int y0, int p, int scale,
-                    std::vector<uint8_t>* out) {
+namespace {
+
+// AppendCnnPatch from `encoded`, the sRGB BGR8 encoding (EncodeBgr8) of the
+// image's pixels in `encoded_rect`, which holds the block's part inside the
+// image. EncodeBgr8 is per pixel, so a larger encoded region gives the same
+// bytes: fitting encodes the union of a frame's blocks once.
+void AppendPatchFrom(const cv::Mat& encoded, const cv::Rect& encoded_rect, int image_width,
+                     int image_height, int x0, int y0, int p, int scale,
+                     std::vector<uint8_t>* out) {
   const size_t base = out->size();
   const int block = p * scale;
   out->resize(base + static_cast<size_t>(p) * p * 3, 0);
   const cv::Rect inside =
-      cv::Rect(x0, y0, block, block) & cv::Rect(0, 0, image.width, image.height);
+      cv::Rect(x0, y0, block, block) & cv::Rect(0, 0, image_width, image_height);
   if (inside.area() <= 0) return;
   cv::Mat full = cv::Mat::zeros(block, block, CV_8UC3);
-  EncodeBgr8(image, inside)
+  encoded(
+      cv::Rect(inside.x - encoded_rect.x, inside.y - encoded_rect.y, inside.width, inside.height))
       .copyTo(full(cv::Rect(inside.x - x0, inside.y - y0, inside.width, inside.height)));
   cv::Mat small = full;
   if (scale > 1) cv::resize(full, small, cv::Size(p, p), 0, 0, cv::INTER_AREA);
   for (int y = 0; y < p; ++y)
     std::copy_n(small.ptr<uint8_t>(y), static_cast<size_t>(p) * 3,
                 out->data() + base + static_cast<size_t>(y) * p * 3);
+}
+
+}  // namespace
+
+void AppendCnnPatch(const Image& image, int x0, int y0, int p, int scale,
+                    std::vector<uint8_t>* out) {
+  const int block = p * scale;
+  const cv::Rect inside =
+      cv::Rect(x0, y0, block, block) & cv::Rect(0, 0, image.width, image.height);
+  const cv::Mat encoded = inside.area() > 0 ? EncodeBgr8(image, inside) : cv::Mat();
+  AppendPatchFrom(encoded, inside, image.width, image.height, x0, y0, p, scale, out);
 }
 
 struct CnnPartModel::Impl {
@@ -164,8 +183,16 @@ bool CnnPartModel::Fit(PixelSource& source, float* xy) {
           {corner[2 * i], corner[2 * i + 1], corner[2 * i] + block, corner[2 * i + 1] + block});
     }
     source.Need(impl_->rects.data(), impl_->rects.size());
+    // The blocks overlap (a region's points are close): encode their union
+    // once, ~a third of the pixels of encoding each block.
+    cv::Rect all;
+    for (const PixelRect& r : impl_->rects)
+      all |= cv::Rect(r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0) &
+             cv::Rect(0, 0, image.width, image.height);
+    const cv::Mat encoded = all.area() > 0 ? EncodeBgr8(image, all) : cv::Mat();
     for (int i = 0; i < k; ++i)
-      AppendCnnPatch(image, corner[2 * i], corner[2 * i + 1], p, scale, &impl_->patches);
+      AppendPatchFrom(encoded, all, image.width, image.height, corner[2 * i], corner[2 * i + 1], p,
+                      scale, &impl_->patches);
     cv::Mat& blob = impl_->blob;
     float* b = blob.ptr<float>();
     const size_t plane = static_cast<size_t>(p) * p;
