@@ -47,7 +47,7 @@ LandmarkCropsResult RunLandmarkCropsJob(const LandmarkCropsOptions& o) {
   const int block = p * o.scale;
   const float half = 0.5f * static_cast<float>(block);
   std::vector<uint8_t> patches;
-  std::vector<float> offsets, initial;
+  std::vector<float> offsets, initial, points;
   std::vector<int64_t> samples;
   ExpressionSampler jitter(o.set.jitter_seed * 0x9E3779B97F4A7C15ull + 77);
   Image flipped;
@@ -79,6 +79,8 @@ LandmarkCropsResult RunLandmarkCropsJob(const LandmarkCropsOptions& o) {
         offsets.push_back((oracle[2 * i + 1] - cy) / half);
         initial.push_back((xy[2 * i] - cx) / half);
         initial.push_back((xy[2 * i + 1] - cy) / half);
+        points.push_back(x);
+        points.push_back(y);
         const int64_t row[7] = {r.avatar, r.frame, static_cast<int64_t>(r.distribution),
                                 mirrored, c,       static_cast<int64_t>(k),
                                 vis[i]};
@@ -142,6 +144,7 @@ LandmarkCropsResult RunLandmarkCropsJob(const LandmarkCropsOptions& o) {
              patches.data());
   WriteNpy(staged.Path("offsets.npy"), {n, 2}, offsets.data());
   WriteNpy(staged.Path("initial.npy"), {n, 2}, initial.data());
+  WriteNpy(staged.Path("points.npy"), {n, 2}, points.data());
   WriteNpyI64(staged.Path("samples.npy"), {n, 7}, samples.data());
   nlohmann::json j;
   j["format"] = "avatar-eval-landmark-crops";

@@ -62,7 +62,9 @@ struct LandmarkCropsResult {
 // x K points: patches.npy (N, P, P, 3) uint8 BGR (AppendCnnPatch),
 // offsets.npy (N, 2) float32 the oracle point's offset from the patch centre
 // in units of sP / 2 (the network's target), initial.npy (N, 2) float32 the
-// same for the detector's estimate without its CNN stage, samples.npy (N, 7)
+// same for the detector's estimate without its CNN stage, points.npy (N, 2)
+// float32 the image point the patch is cut at (the estimate; for a copy the
+// jittered estimate), px, samples.npy (N, 7)
 // int64 (avatar, frame, distribution index of
 // assets/expression_distribution.h, mirrored, copy: 0 = at the estimate,
 // point 0..K-1, oracle visibility) and crops.json (the options, the region's

@@ -40,6 +40,8 @@ TEST(LandmarkCrops, WritesPatchesCentredOnTheEstimateDeterministically) {
   const NpyArray initial = ReadNpy(dir + "/a/initial.npy");
   EXPECT_EQ(offsets.shape, (std::vector<size_t>{256, 2}));
   EXPECT_EQ(initial.shape, (std::vector<size_t>{256, 2}));
+  const NpyArray points = ReadNpy(dir + "/a/points.npy");
+  EXPECT_EQ(points.shape, (std::vector<size_t>{256, 2}));
   const std::vector<int64_t> samples = ReadNpyI64(dir + "/a/samples.npy", &shape);
   EXPECT_EQ(shape, (std::vector<size_t>{256, 7}));
   const double half = 16.0;  // offsets are in units of P / 2 px
@@ -50,7 +52,18 @@ TEST(LandmarkCrops, WritesPatchesCentredOnTheEstimateDeterministically) {
     EXPECT_TRUE(s[3] == 0 || s[3] == 1);
     EXPECT_TRUE(s[4] == 0 || s[4] == 1);
     EXPECT_EQ(s[5], static_cast<int64_t>(n % 32));
-    if (s[4] != 0) continue;
+    // The patch is cut at its point (the block's centre is the pixel corner
+    // nearest it), and the jittered copy's point is not the estimate.
+    const size_t at = n / 64 * 64 + n % 32;  // this point's row at the estimate
+    for (int c = 0; c < 2; ++c) {
+      EXPECT_NEAR(offsets.data[2 * n + c] * half + std::lround(points.data[2 * n + c]),
+                  offsets.data[2 * at + c] * half + std::lround(points.data[2 * at + c]), 1e-3)
+          << "the oracle point is the same for every copy, n = " << n;
+    }
+    if (s[4] != 0) {
+      EXPECT_NE(points.data[2 * n], points.data[2 * (n - 32)]);
+      continue;
+    }
     // A patch at the estimate is centred on the pixel corner nearest it.
     ++at_estimate;
     EXPECT_LE(std::fabs(initial.data[2 * n]) * half, 0.5 + 1e-4);
@@ -66,7 +79,7 @@ TEST(LandmarkCrops, WritesPatchesCentredOnTheEstimateDeterministically) {
   EXPECT_GT(mean / patches.size(), 40.0);
 
   RunLandmarkCropsJob(Small(dir + "/b"));
-  for (const char* f : {"patches.npy", "offsets.npy", "initial.npy", "samples.npy"})
+  for (const char* f : {"patches.npy", "offsets.npy", "initial.npy", "points.npy", "samples.npy"})
     EXPECT_EQ(test::ReadWholeFile(dir + "/a/" + f), test::ReadWholeFile(dir + "/b/" + f)) << f;
 }
 
