@@ -107,9 +107,12 @@ add_subdirectory(demo)
 # should. It is installed beside the generated avatars.
 set(AE_LANDMARK_MODEL_FILES kazemi100.dat kazemi100.dat.mouth.dat kazemi100.dat.shape.npy
     kazemi100.dat.json
-    # The CNN stages of the mouth (landmarks/cnn_part.h, landmarks/cnn/).
+    # The CNN stages of the mouth and their shape heads (landmarks/cnn_part.h,
+    # landmarks/cnn/).
     kazemi100.dat.mouth.cnn1.onnx kazemi100.dat.mouth.cnn1.onnx.json
-    kazemi100.dat.mouth.cnn2.onnx kazemi100.dat.mouth.cnn2.onnx.json)
+    kazemi100.dat.mouth.cnn1.shape.onnx
+    kazemi100.dat.mouth.cnn2.onnx kazemi100.dat.mouth.cnn2.onnx.json
+    kazemi100.dat.mouth.cnn2.shape.onnx)
 set(AE_LANDMARK_MODEL_OUTPUTS)
 foreach(f ${AE_LANDMARK_MODEL_FILES})
   add_custom_command(

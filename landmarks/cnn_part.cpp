@@ -57,6 +57,16 @@ CnnPartInfo ReadCnnPartInfo(const std::string& path) {
     throw InputError(path + ": patchSize = " + std::to_string(info.patch_size) + ": must be even");
   info.scale = j.contains("scale") ? IntField(j, path, "scale", 1, 8) : 1;
   info.passes = IntField(j, path, "passes", 1, 4);
+  if (j.contains("shapeHead")) {
+    const json& h = j["shapeHead"];
+    if (!h.is_object() || !h.contains("file") || !h["file"].is_string())
+      throw InputError(path + ": shapeHead.file: expected a string");
+    const std::string file = h["file"].get<std::string>();
+    if (file.empty() || file.find('/') != std::string::npos || file == "." || file == "..")
+      throw InputError(path + ": shapeHead.file = \"" + file +
+                       "\": must be a file name beside the description");
+    info.shape_head = (std::filesystem::path(path).parent_path() / file).string();
+  }
   return info;
 }
 
@@ -115,7 +125,52 @@ struct CnnPartModel::Impl {
   std::vector<int> corners;
   std::vector<PixelRect> rects;  // the patches' pixels, requested before they are read
   cv::Mat blob;                  // (K, 3, P, P) float input, reused by every Fit
+  cv::dnn::Net shape;            // the shape head, when info.shape_head is set
+  cv::Mat offsets;               // (1, 2K) float, its inputs
+  cv::Mat points;
 };
+
+namespace {
+
+// The shape head's "points" input (cnn_part.h): the region's points minus
+// their mean over their RMS distance from it. False when they coincide.
+bool NormalisedPoints(const float* xy, const std::vector<int>& indices, float* out) {
+  const size_t k = indices.size();
+  double mx = 0, my = 0;
+  for (int l : indices) {
+    mx += xy[2 * l];
+    my += xy[2 * l + 1];
+  }
+  mx /= static_cast<double>(k);
+  my /= static_cast<double>(k);
+  double ss = 0;
+  for (int l : indices)
+    ss += (xy[2 * l] - mx) * (xy[2 * l] - mx) + (xy[2 * l + 1] - my) * (xy[2 * l + 1] - my);
+  const double r = std::sqrt(ss / static_cast<double>(k));
+  if (!(r > 0) || !std::isfinite(r)) return false;
+  for (size_t i = 0; i < k; ++i) {
+    out[2 * i] = static_cast<float>((xy[2 * indices[i]] - mx) / r);
+    out[2 * i + 1] = static_cast<float>((xy[2 * indices[i] + 1] - my) / r);
+  }
+  return true;
+}
+
+// An ONNX network for OpenCV's own CPU backend; errors name the file.
+cv::dnn::Net ReadNet(const std::string& path, const std::string& what) {
+  if (!std::filesystem::exists(path)) throw IoError(path + ": cannot open the " + what);
+  cv::dnn::Net net;
+  try {
+    net = cv::dnn::readNetFromONNX(path);
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": OpenCV dnn cannot import the network: " + OneLine(e.msg));
+  }
+  if (net.empty()) throw InputError(path + ": OpenCV dnn read an empty network");
+  net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  return net;
+}
+
+}  // namespace
 
 CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& indices)
     : impl_(new Impl) {
@@ -126,16 +181,7 @@ CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& ind
   if (k != impl_->info.points)
     throw InputError(model + ".json: points = " + std::to_string(impl_->info.points) +
                      ": the scheme's region " + impl_->info.region + " has " + std::to_string(k));
-  try {
-    impl_->net = cv::dnn::readNetFromONNX(model);
-  } catch (const cv::Exception& e) {
-    std::string m = e.msg;
-    std::replace(m.begin(), m.end(), '\n', ' ');
-    throw InputError(model + ": OpenCV dnn cannot import the network: " + m);
-  }
-  if (impl_->net.empty()) throw InputError(model + ": OpenCV dnn read an empty network");
-  impl_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-  impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  impl_->net = ReadNet(model, "CNN part model");
   // Probe once so a wrong output shape is reported at load, not per frame.
   const int p = impl_->info.patch_size;
   cv::Mat blob(std::vector<int>{k, 3, p, p}, CV_32F, cv::Scalar(0.5));
@@ -144,15 +190,31 @@ CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& ind
     impl_->net.setInput(blob);
     out = impl_->net.forward();
   } catch (const cv::Exception& e) {
-    std::string m = e.msg;
-    std::replace(m.begin(), m.end(), '\n', ' ');
     throw InputError(model + ": the network does not run on a (" + std::to_string(k) + ", 3, " +
-                     std::to_string(p) + ", " + std::to_string(p) + ") input: " + m);
+                     std::to_string(p) + ", " + std::to_string(p) + ") input: " + OneLine(e.msg));
   }
   impl_->blob.create(std::vector<int>{k, 3, p, p}, CV_32F);
   if (out.dims != 2 || out.size[0] != k || out.size[1] != 2 * k)
     throw InputError(model + ": output has " + std::to_string(out.total()) + " values, expected (" +
                      std::to_string(k) + ", " + std::to_string(2 * k) + ") for region " +
+                     impl_->info.region);
+  const std::string& head = impl_->info.shape_head;
+  if (head.empty()) return;
+  impl_->shape = ReadNet(head, "shape head (" + model + ".json shapeHead.file)");
+  impl_->offsets = cv::Mat(1, 2 * k, CV_32F, cv::Scalar(0.0));
+  impl_->points = cv::Mat(1, 2 * k, CV_32F, cv::Scalar(0.1));
+  try {
+    impl_->shape.setInput(impl_->offsets, "offsets");
+    impl_->shape.setInput(impl_->points, "points");
+    out = impl_->shape.forward();
+  } catch (const cv::Exception& e) {
+    throw InputError(head +
+                     ": the shape head does not run on inputs \"offsets\" and \"points\" (1, " +
+                     std::to_string(2 * k) + "): " + OneLine(e.msg));
+  }
+  if (out.total() != static_cast<size_t>(2 * k))
+    throw InputError(head + ": output has " + std::to_string(out.total()) +
+                     " values, expected (1, " + std::to_string(2 * k) + ") for region " +
                      impl_->info.region);
 }
 
@@ -203,17 +265,28 @@ bool CnnPartModel::Fit(PixelSource& source, float* xy) {
         for (int c = 0; c < 3; ++c) dst[c * plane + q] = static_cast<float>(px[3 * q + c]) / 255.0f;
     }
     impl_->net.setInput(blob);
-    const cv::Mat out = impl_->net.forward();
+    cv::Mat out = impl_->net.forward();
     const float half = 0.5f * static_cast<float>(block);
+    // Point i's offset: row i, columns 2i and 2i+1.
+    std::vector<float> offset(2 * k);
     for (int i = 0; i < k; ++i) {
-      const float* row = out.ptr<float>(i);
-      if (!std::isfinite(row[2 * i]) || !std::isfinite(row[2 * i + 1])) return any;
+      offset[2 * i] = out.ptr<float>(i)[2 * i];
+      offset[2 * i + 1] = out.ptr<float>(i)[2 * i + 1];
     }
+    if (!impl_->shape.empty()) {
+      if (!NormalisedPoints(xy, impl_->indices, impl_->points.ptr<float>())) return any;
+      std::copy(offset.begin(), offset.end(), impl_->offsets.ptr<float>());
+      impl_->shape.setInput(impl_->offsets, "offsets");
+      impl_->shape.setInput(impl_->points, "points");
+      out = impl_->shape.forward();
+      std::copy_n(out.ptr<float>(), 2 * k, offset.begin());
+    }
+    for (float v : offset)
+      if (!std::isfinite(v)) return any;
     for (int i = 0; i < k; ++i) {
-      const float* row = out.ptr<float>(i);
       const int l = impl_->indices[i];
-      xy[2 * l] = static_cast<float>(corner[2 * i]) + half + row[2 * i] * half;
-      xy[2 * l + 1] = static_cast<float>(corner[2 * i + 1]) + half + row[2 * i + 1] * half;
+      xy[2 * l] = static_cast<float>(corner[2 * i]) + half + offset[2 * i] * half;
+      xy[2 * l + 1] = static_cast<float>(corner[2 * i + 1]) + half + offset[2 * i + 1] * half;
     }
     any = true;
   }

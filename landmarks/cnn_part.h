@@ -24,9 +24,21 @@
 // scale-2 stage that reaches further, then a scale-1 one at the render's own
 // resolution).
 //
+// A stage may have a shape head (landmarks/cnn/train_shape_head.py): a patch
+// shows a lip edge but not where along the edge its point sits (on random
+// renders most of the lower lips' error is along the lip), so a second,
+// small network sees the whole region. Inputs "offsets" (1, 2K), the point
+// heads' offsets (point i's, in columns 2i and 2i+1, units of sP / 2), and
+// "points" (1, 2K), the K points the patches are cut at (image px) minus
+// their mean, divided by their RMS distance from the mean (computed in
+// double, stored as float); output (1, 2K): the corrected offsets, used in
+// their place. Points that coincide (RMS distance 0) are left as they are.
+//
 // Files: MODEL.REGION.onnx and its description MODEL.REGION.onnx.json:
 //   {"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth",
-//    "points": 32, "patchSize": 32, "scale": 1, "passes": 1, ...}
+//    "points": 32, "patchSize": 32, "scale": 1, "passes": 1,
+//    "shapeHead": {"file": "MODEL.REGION.shape.onnx", ...}}
+// `shapeHead` is optional; its `file` is a file name beside the description.
 // Other keys (the recipe, validation errors) are informational.
 #pragma once
 
@@ -47,6 +59,7 @@ struct CnnPartInfo {
   int patch_size = 0;  // P (even)
   int scale = 1;       // s: image pixels per patch pixel, per axis
   int passes = 1;
+  std::string shape_head;  // the shape head's path ("" = none)
 };
 
 // Reads MODEL.onnx.json; throws ae::Error (kIo missing, kInput bad field,

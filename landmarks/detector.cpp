@@ -310,6 +310,8 @@ LandmarkDetector::LandmarkDetector(const DetectorOptions& options) : impl_(new I
                          std::to_string(n) + ")");
     impl_->cnn_parts.push_back(std::make_unique<CnnPartModel>(pm.model, pm.indices));
     impl_->hash += "+" + HashFile(pm.model) + "." + HashFile(pm.model + ".json");
+    const std::string& shape = impl_->cnn_parts.back()->info().shape_head;
+    if (!shape.empty()) impl_->hash += "." + HashFile(shape);
   }
   impl_->finder = std::make_unique<FaceFinder>(options.face);
 }

@@ -55,18 +55,19 @@ TEST(LandmarkAccuracyTest, HeldOutBenchMeetsTheBar) {
 }
 
 // Issue 12: independent random, noisy and over-driven combinations. Its bar
-// (mouth <= 2.0, all <= 2.0 px) is NOT met: the shipped detector reaches
-// mouth 2.93, all 2.26 px (4.01 / 2.74 without the CNN stages, 10.17 / 6.33
-// before the mix). This guards that level (+10%) until a detector that meets
-// the bar replaces it.
+// (mouth <= 2.0, all <= 2.0 px): `all` is met (1.96), the mouth is NOT (the
+// shipped detector reaches 2.14 px with the CNN stages' shape heads; 3.02
+// without them, 4.01 / 2.74 without the CNN stages, 10.17 / 6.33 before the
+// mix). This guards `all` at its bar and the mouth at its level (+10%) until
+// a detector that meets the bar replaces it.
 TEST(LandmarkAccuracyTest, RandomDistributionHoldsTheLevelReached) {
   const BenchLandmarksResult res = Bench(ExpressionDistribution::kRandom);
   const BenchDistribution& r = res.Of(ExpressionDistribution::kRandom);
   ASSERT_GE(r.frames, 1000);
   EXPECT_GE(r.found, 0.99 * r.frames);
   const BenchVariant& detector = Default(r, res.table);
-  EXPECT_LE(detector.rmse.at("mouth"), 3.2);
-  EXPECT_LE(detector.rmse.at("all"), 2.5);
+  EXPECT_LE(detector.rmse.at("mouth"), 2.35);
+  EXPECT_LE(detector.rmse.at("all"), 2.0);
   EXPECT_GE(detector.closure_f1, 0.90);
 }
 

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "decoder/decoder.h"
@@ -107,6 +108,16 @@ TEST(CnnPartInfo, ReadsAndRefusesWithTheField) {
                 .find("points: expected an integer"),
             std::string::npos);
   EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(error_of(R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "m",)"
+                     R"( "points": 3, "patchSize": 16, "passes": 1, "shapeHead": "s.onnx"})")
+                .find("shapeHead.file: expected a string"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "m",)"
+                     R"( "points": 3, "patchSize": 16, "passes": 1,)"
+                     R"( "shapeHead": {"file": "../s.onnx"}})")
+                .find("must be a file name beside the description"),
+            std::string::npos);
+  EXPECT_EQ(info.shape_head, "");  // none named
   try {
     ReadCnnPartInfo(Tmp("no_such.json"));
     ADD_FAILURE();
@@ -185,6 +196,77 @@ TEST(CnnPartModel, ShippedModelRefinesTowardsTheOracleAndDoesNotDependOnThreads)
     if (!std::isnan(bad_copy[i])) {
       EXPECT_EQ(bad[i], bad_copy[i]);
     }
+  }
+}
+
+// A stage with a shape head (tests/data/cnn/make_shape_head.py: the training
+// scripts' own exports of seeded weights): the point heads' offsets and the
+// normalised points fed to the shape head, its output used, the points moved
+// where PyTorch moves them, at 1 and 2 OpenCV threads.
+TEST(CnnPartModel, ShapeHeadMovesThePointsAsPyTorchDoes) {
+  const std::string model = std::string(AE_TEST_DATA_DIR) + "/cnn/tiny_k3.onnx";
+  const nlohmann::json ref =
+      nlohmann::json::parse(test::ReadWholeFile(model + ".json"))["testReference"];
+  Image im;
+  im.width = ref["width"].get<int>();
+  im.height = ref["height"].get<int>();
+  im.rgb.resize(im.pixel_count() * 3);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        im.rgb[(static_cast<size_t>(y) * im.width + x) * 3 + c] =
+            (7 * x + 3 * y + 5 * c) % 11 < 5 ? 1.0f : 0.0f;
+  const std::vector<float> start = ref["points"].get<std::vector<float>>();
+  const std::vector<float> want = ref["moved"].get<std::vector<float>>();
+  ASSERT_EQ(start.size(), 6u);
+  CnnPartModel m(model, {0, 1, 2});
+  EXPECT_EQ(fs::path(m.info().shape_head).filename(), "tiny_k3.shape.onnx");
+  const int threads = cv::getNumThreads();
+  std::vector<std::vector<float>> got;
+  for (int t : {1, 2}) {
+    cv::setNumThreads(t);
+    std::vector<float> xy = start;
+    ASSERT_TRUE(m.Fit(im, xy.data()));
+    got.push_back(xy);
+  }
+  cv::setNumThreads(threads);
+  EXPECT_EQ(got[0], got[1]);  // bit for bit
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[0][i], want[i], 1e-4) << i;
+  // Points that coincide have no shape: nothing moves.
+  std::vector<float> same = {5.0f, 5.0f, 5.0f, 5.0f, 5.0f, 5.0f};
+  EXPECT_FALSE(m.Fit(im, same.data()));
+  EXPECT_EQ(same, std::vector<float>(6, 5.0f));
+  // Without its shape head the stage moves them elsewhere (the head is used).
+  const std::string dir = test::FreshTmpDir("cnn_shape");
+  const std::string plain = dir + "/m.onnx";
+  fs::copy_file(model, plain);
+  Write(plain + ".json", R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth",)"
+                         R"( "points": 3, "patchSize": 8, "passes": 1})");
+  CnnPartModel heads_only(plain, {0, 1, 2});
+  std::vector<float> xy = start;
+  ASSERT_TRUE(heads_only.Fit(im, xy.data()));
+  EXPECT_GT(std::fabs(xy[0] - want[0]) + std::fabs(xy[1] - want[1]), 1e-2);
+  // A shape head named but missing: an I/O error naming it. The point model
+  // given as the shape head: refused, naming the file.
+  Write(plain + ".json", R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth",)"
+                         R"( "points": 3, "patchSize": 8, "passes": 1,)"
+                         R"( "shapeHead": {"file": "gone.onnx"}})");
+  try {
+    CnnPartModel bad(plain, {0, 1, 2});
+    ADD_FAILURE() << "missing shape head accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kIo);
+    EXPECT_NE(std::string(e.what()).find(dir + "/gone.onnx"), std::string::npos) << e.what();
+  }
+  Write(plain + ".json", R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth",)"
+                         R"( "points": 3, "patchSize": 8, "passes": 1,)"
+                         R"( "shapeHead": {"file": "m.onnx"}})");
+  try {
+    CnnPartModel bad(plain, {0, 1, 2});
+    ADD_FAILURE() << "a point model accepted as a shape head";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kInput);
+    EXPECT_NE(std::string(e.what()).find(plain), std::string::npos) << e.what();
   }
 }
 
