@@ -5,7 +5,7 @@
 # and prints the comparison table (all sequences, by task, by subject).
 #
 # FRAMES=A:B picks the window of every sequence (default 600:900, 3 s each:
-# 9.5 min on 2 cores); FRAMES= scores the whole 30 s sequences (~75 min).
+# about 6 min on 2 cores); FRAMES= scores the whole 30 s sequences (~75 min).
 # DETECTOR=oracle scores with the exact projected landmarks (no rendering).
 # Make runs up to JOBS avatars' `score --items` processes at once, each with
 # one frame worker per core (THREADS=0).
