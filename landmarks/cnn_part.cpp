@@ -125,9 +125,9 @@ struct CnnPartModel::Impl {
   std::vector<int> corners;
   std::vector<PixelRect> rects;  // the patches' pixels, requested before they are read
   cv::Mat blob;                  // (K, 3, P, P) float input, reused by every Fit
+  cv::Mat offsets;               // (1, 2K) float: point i's offset in columns 2i, 2i+1
   cv::dnn::Net shape;            // the shape head, when info.shape_head is set
-  cv::Mat offsets;               // (1, 2K) float, its inputs
-  cv::Mat points;
+  cv::Mat points;                // (1, 2K) float, its second input
 };
 
 namespace {
@@ -198,10 +198,10 @@ CnnPartModel::CnnPartModel(const std::string& model, const std::vector<int>& ind
     throw InputError(model + ": output has " + std::to_string(out.total()) + " values, expected (" +
                      std::to_string(k) + ", " + std::to_string(2 * k) + ") for region " +
                      impl_->info.region);
+  impl_->offsets = cv::Mat(1, 2 * k, CV_32F, cv::Scalar(0.0));
   const std::string& head = impl_->info.shape_head;
   if (head.empty()) return;
   impl_->shape = ReadNet(head, "shape head (" + model + ".json shapeHead.file)");
-  impl_->offsets = cv::Mat(1, 2 * k, CV_32F, cv::Scalar(0.0));
   impl_->points = cv::Mat(1, 2 * k, CV_32F, cv::Scalar(0.1));
   try {
     impl_->shape.setInput(impl_->offsets, "offsets");
@@ -265,28 +265,28 @@ bool CnnPartModel::Fit(PixelSource& source, float* xy) {
         for (int c = 0; c < 3; ++c) dst[c * plane + q] = static_cast<float>(px[3 * q + c]) / 255.0f;
     }
     impl_->net.setInput(blob);
-    cv::Mat out = impl_->net.forward();
+    const cv::Mat heads = impl_->net.forward();
     const float half = 0.5f * static_cast<float>(block);
-    // Point i's offset: row i, columns 2i and 2i+1.
-    std::vector<float> offset(2 * k);
+    // Point i's offset: row i of the point heads, columns 2i and 2i+1.
+    float* off = impl_->offsets.ptr<float>();
     for (int i = 0; i < k; ++i) {
-      offset[2 * i] = out.ptr<float>(i)[2 * i];
-      offset[2 * i + 1] = out.ptr<float>(i)[2 * i + 1];
+      off[2 * i] = heads.ptr<float>(i)[2 * i];
+      off[2 * i + 1] = heads.ptr<float>(i)[2 * i + 1];
     }
+    cv::Mat corrected;
     if (!impl_->shape.empty()) {
       if (!NormalisedPoints(xy, impl_->indices, impl_->points.ptr<float>())) return any;
-      std::copy(offset.begin(), offset.end(), impl_->offsets.ptr<float>());
       impl_->shape.setInput(impl_->offsets, "offsets");
       impl_->shape.setInput(impl_->points, "points");
-      out = impl_->shape.forward();
-      std::copy_n(out.ptr<float>(), 2 * k, offset.begin());
+      corrected = impl_->shape.forward();
+      off = corrected.ptr<float>();
     }
-    for (float v : offset)
-      if (!std::isfinite(v)) return any;
+    for (int i = 0; i < 2 * k; ++i)
+      if (!std::isfinite(off[i])) return any;
     for (int i = 0; i < k; ++i) {
       const int l = impl_->indices[i];
-      xy[2 * l] = static_cast<float>(corner[2 * i]) + half + offset[2 * i] * half;
-      xy[2 * l + 1] = static_cast<float>(corner[2 * i + 1]) + half + offset[2 * i + 1] * half;
+      xy[2 * l] = static_cast<float>(corner[2 * i]) + half + off[2 * i] * half;
+      xy[2 * l + 1] = static_cast<float>(corner[2 * i + 1]) + half + off[2 * i + 1] * half;
     }
     any = true;
   }
