@@ -248,26 +248,21 @@ TEST(CnnPartModel, ShapeHeadMovesThePointsAsPyTorchDoes) {
   EXPECT_GT(std::fabs(xy[0] - want[0]) + std::fabs(xy[1] - want[1]), 1e-2);
   // A shape head named but missing: an I/O error naming it. The point model
   // given as the shape head: refused, naming the file.
-  Write(plain + ".json", R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth",)"
-                         R"( "points": 3, "patchSize": 8, "passes": 1,)"
-                         R"( "shapeHead": {"file": "gone.onnx"}})");
-  try {
-    CnnPartModel bad(plain, {0, 1, 2});
-    ADD_FAILURE() << "missing shape head accepted";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), Error::Kind::kIo);
-    EXPECT_NE(std::string(e.what()).find(dir + "/gone.onnx"), std::string::npos) << e.what();
-  }
-  Write(plain + ".json", R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth",)"
-                         R"( "points": 3, "patchSize": 8, "passes": 1,)"
-                         R"( "shapeHead": {"file": "m.onnx"}})");
-  try {
-    CnnPartModel bad(plain, {0, 1, 2});
-    ADD_FAILURE() << "a point model accepted as a shape head";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), Error::Kind::kInput);
-    EXPECT_NE(std::string(e.what()).find(plain), std::string::npos) << e.what();
-  }
+  auto load_with_head = [&](const std::string& file, Error::Kind kind, const std::string& named) {
+    Write(plain + ".json", R"({"format": "avatar-eval-cnn-part", "version": 1, "region": "mouth",)"
+                           R"( "points": 3, "patchSize": 8, "passes": 1,)"
+                           R"( "shapeHead": {"file": ")" +
+                               file + R"("}})");
+    try {
+      CnnPartModel bad(plain, {0, 1, 2});
+      ADD_FAILURE() << "shape head " << file << " accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), kind) << e.what();
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    }
+  };
+  load_with_head("gone.onnx", Error::Kind::kIo, dir + "/gone.onnx");
+  load_with_head("m.onnx", Error::Kind::kInput, plain);
 }
 
 TEST(CnnPartModel, RefusesBrokenFilesWithTheirName) {
