@@ -48,6 +48,28 @@ class PatchNet(nn.Module):
         return self.head(self.features(x - 0.5))
 
 
+def held_out(samples, fraction, seed):
+    """Per crop row, whether its render is held out for validation: a `fraction`
+    of the (avatar, frame) renders, drawn with `seed` (train_shape_head.py uses
+    the same rule, so a stage and its shape head are validated on one set)."""
+    key = samples[:, 0] * 1000003 + samples[:, 1]
+    rng = np.random.RandomState(seed)
+    frames = np.unique(key)
+    val = set(rng.choice(frames, max(1, int(len(frames) * fraction)), replace=False).tolist())
+    return np.isin(key, list(val))
+
+
+def fmt(r):
+    """An RMSE list [all, plausible, random, realistic] for the log."""
+    return f"{r[0]:.3f} px (plausible {r[1]:.3f}, random {r[2]:.3f}, realistic {r[3]:.3f})"
+
+
+def r4(r):
+    """The same for the .json."""
+    return {"all": round(r[0], 4), "plausible": round(r[1], 4), "random": round(r[2], 4),
+            "realistic": round(r[3], 4)}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("crops", help="folder written by avatar-eval landmark-crops")
@@ -80,11 +102,7 @@ def main():
     half = scale * p / 2  # offsets are in units of the block's half side
     if p != info["patchSize"] or offsets.shape != (n, 2) or samples.shape != (n, 7):
         raise SystemExit(f"{a.crops}: the arrays do not match crops.json")
-    key = samples[:, 0] * 1000003 + samples[:, 1]
-    rng = np.random.RandomState(a.seed)
-    frames = np.unique(key)
-    val = set(rng.choice(frames, max(1, int(len(frames) * a.val_fraction)), replace=False).tolist())
-    is_val = np.isin(key, list(val))
+    is_val = held_out(samples, a.val_fraction, a.seed)
     tr = np.where(~is_val)[0]
     va = np.where(is_val & (samples[:, 4] == 0))[0]  # at the estimate
     point = torch.from_numpy(samples[:, 5].astype(np.int64))
@@ -107,9 +125,6 @@ def main():
             m = sel & visible[idx]
             out.append(math.sqrt((err_px[m] ** 2).sum(-1).mean()) if m.any() else float("nan"))
         return out
-
-    def fmt(r):
-        return f"{r[0]:.3f} px (plausible {r[1]:.3f}, random {r[2]:.3f}, realistic {r[3]:.3f})"
 
     def predict(idx):
         net.eval()
@@ -154,8 +169,6 @@ def main():
     import onnx
     onnx.checker.check_model(onnx.load(tmp))
     os.replace(tmp, a.out)
-    r4 = lambda r: {"all": round(r[0], 4), "plausible": round(r[1], 4), "random": round(r[2], 4),
-                    "realistic": round(r[3], 4)}
     desc = {
         "format": "avatar-eval-cnn-part", "version": 1,
         "region": info["region"], "points": k, "patchSize": p, "scale": scale, "passes": a.passes,

@@ -28,6 +28,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 import time
 
 import numpy as np
@@ -35,6 +36,9 @@ import onnx
 import torch
 import torch.nn as nn
 from onnx import numpy_helper
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from train_part_cnn import fmt, held_out, r4  # noqa: E402  (the stage's split and formats)
 
 
 class OnnxPatchNet(nn.Module):
@@ -158,12 +162,7 @@ def main():
     w = torch.from_numpy(np.repeat(np.where(visible, 1.0, a.hidden_weight), 2, 1).astype(np.float32))
     dist = samples[:, 2].reshape(g_count, k)[:, 0]
 
-    # train_part_cnn.py's validation renders.
-    key = samples[:, 0] * 1000003 + samples[:, 1]
-    rng = np.random.RandomState(a.seed)
-    frames = np.unique(key)
-    val = set(rng.choice(frames, max(1, int(len(frames) * a.val_fraction)), replace=False).tolist())
-    is_val = np.isin(key.reshape(g_count, k)[:, 0], list(val))
+    is_val = held_out(samples, a.val_fraction, a.seed).reshape(g_count, k)[:, 0]
     tr = np.where(~is_val)[0]
     va = np.where(is_val & (samples[:, 4].reshape(g_count, k)[:, 0] == 0))[0]
 
@@ -184,9 +183,6 @@ def main():
             m = visible[idx] & sel[:, None]
             out.append(math.sqrt((err[m] ** 2).sum(-1).mean()) if m.any() else float("nan"))
         return out
-
-    def fmt(r):
-        return f"{r[0]:.3f} px (plausible {r[1]:.3f}, random {r[2]:.3f}, realistic {r[3]:.3f})"
 
     first = rmse(initial.reshape(g_count, 2 * k)[va], va)
     alone = rmse(local[va].numpy(), va)
@@ -226,8 +222,6 @@ def main():
     base, _ = os.path.splitext(a.stage)
     out = base + ".shape.onnx"
     export_shape_head(shape, k, out)
-    r4 = lambda r: {"all": round(r[0], 4), "plausible": round(r[1], 4), "random": round(r[2], 4),
-                    "realistic": round(r[3], 4)}
     desc["shapeHead"] = {
         "file": os.path.basename(out), "hidden": a.hidden,
         "recipe": {
