@@ -4,9 +4,8 @@
 // detector (Haar + Kazemi in two passes + mouth part model + the mouth's two
 // CNN stages, no Ceres refinement): the
 // issue-4 bar on the plausible distribution, issue 18's on the realistic one,
-// and on the random one a guard at the level reached, because issue 12's bar
-// there (mouth <= 2.0 px, all <= 2.0 px) is not met by this detector (see
-// landmarks/README.md). Speed is the benchmark's job.
+// and issue 12's on the random one (see landmarks/README.md). Speed is the
+// benchmark's job.
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -54,19 +53,17 @@ TEST(LandmarkAccuracyTest, HeldOutBenchMeetsTheBar) {
   EXPECT_GE(detector.closure_f1, 0.90);
 }
 
-// Issue 12: independent random, noisy and over-driven combinations. Its bar
-// (mouth <= 2.0, all <= 2.0 px): `all` is met (1.96), the mouth is NOT (the
-// shipped detector reaches 2.14 px with the CNN stages' shape heads; 3.02
-// without them, 4.01 / 2.74 without the CNN stages, 10.17 / 6.33 before the
-// mix). This guards `all` at its bar and the mouth at its level (+10%) until
-// a detector that meets the bar replaces it.
-TEST(LandmarkAccuracyTest, RandomDistributionHoldsTheLevelReached) {
+// Issue 12: independent random, noisy and over-driven combinations, mouth <=
+// 2.0 and all <= 2.0 px (the shipped detector: 1.86 / 1.87; 2.14 / 1.96 with
+// the shape heads of before, 4.01 / 2.74 without the CNN stages, 10.17 / 6.33
+// before the mix).
+TEST(LandmarkAccuracyTest, RandomDistributionMeetsTheBar) {
   const BenchLandmarksResult res = Bench(ExpressionDistribution::kRandom);
   const BenchDistribution& r = res.Of(ExpressionDistribution::kRandom);
   ASSERT_GE(r.frames, 1000);
   EXPECT_GE(r.found, 0.99 * r.frames);
   const BenchVariant& detector = Default(r, res.table);
-  EXPECT_LE(detector.rmse.at("mouth"), 2.35);
+  EXPECT_LE(detector.rmse.at("mouth"), 2.0);
   EXPECT_LE(detector.rmse.at("all"), 2.0);
   EXPECT_GE(detector.closure_f1, 0.90);
 }
