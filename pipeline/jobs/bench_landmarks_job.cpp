@@ -54,12 +54,28 @@ std::vector<std::string> RegionNames(const LandmarkScheme& scheme) {
   return names;
 }
 
-// The accuracy targets of the paper's regions (issue 4); "" for others.
-std::string Target(const std::string& region) {
-  if (region == "jaw") return "<= 3.0";
-  if (region == "eyebrows" || region == "mouth") return "<= 1.5";
-  if (region == "eyes" || region == "nose") return "<= 1.0";
+// The pooled bar of `region` (a region name or "all") on distribution `d`:
+// plausible, issue 4's per-region targets; random, issue 12's (mouth and all
+// <= 2.0 px); realistic, issue 18's (mouth and all <= 1.5 px). "" where that
+// distribution's bar sets none.
+std::string Target(ExpressionDistribution d, const std::string& region) {
+  switch (d) {
+    case ExpressionDistribution::kPlausible:
+      if (region == "jaw") return "<= 3.0";
+      if (region == "eyebrows" || region == "mouth") return "<= 1.5";
+      if (region == "eyes" || region == "nose") return "<= 1.0";
+      return "";
+    case ExpressionDistribution::kRandom:
+      return region == "mouth" || region == "all" ? "<= 2.0" : "";
+    case ExpressionDistribution::kRealistic:
+      return region == "mouth" || region == "all" ? "<= 1.5" : "";
+  }
   return "";
+}
+
+// The closure F1 bar on `d` (issues 4 and 18; issue 12 sets none on random).
+std::string ClosureTarget(ExpressionDistribution d) {
+  return d == ExpressionDistribution::kRandom ? "" : ">= 0.90";
 }
 
 // "| a | b |" from cells; an empty cell is "| |".
@@ -276,10 +292,13 @@ BenchLandmarksResult RunBenchLandmarksJob(const BenchLandmarksOptions& o) {
       t += " | " + Fmt("%.3f", b.closure_precision) + " | " + Fmt("%.3f", b.closure_recall) +
            " | " + Fmt("%.3f", b.closure_f1) + " | " + Fmt("%.2f", b.ms_per_frame) + " |\n";
     }
-    std::vector<std::string> target = {"target"};
-    for (const auto& reg : names) target.push_back(Target(reg));
-    target.insert(target.end(), {"", "", ">= 0.90", "<= 5"});
-    t += Row(target) + "\n";
+    if (!from_file) {  // a file's rows are nobody's bar
+      std::vector<std::string> target = {"target"};
+      for (const auto& reg : names) target.push_back(Target(bd.distribution, reg));
+      target.insert(target.end(), {"", "", ClosureTarget(bd.distribution), "<= 5"});
+      t += Row(target);
+    }
+    t += "\n";
     t += "mean distance, pixels\n\n" + header({"detector"}, {});
     for (const auto& b : bd.variants) {
       t += "| " + b.name;

@@ -174,6 +174,13 @@ TEST(LandmarksJobTest, TrainThenDetectOnImagesThenBench) {
                                 std::to_string(1001 + k) + ", jitter seed " +
                                 std::to_string(2002 + k) + ")";
     EXPECT_NE(br.table.find(section), std::string::npos) << br.table;
+    // Each distribution's table carries its own issue's bar.
+    const char* targets[] = {
+        "| target | <= 3.0 | <= 1.5 | <= 1.0 | <= 1.0 | <= 1.5 | | | | >= 0.90 | <= 5 |\n",
+        "| target | | | | | <= 2.0 | <= 2.0 | | | | <= 5 |\n",
+        "| target | | | | | <= 1.5 | <= 1.5 | | | >= 0.90 | <= 5 |\n"};
+    const size_t at = br.table.find(section);
+    EXPECT_LT(br.table.find(targets[k], at), br.table.find("mean distance", at)) << br.table;
     EXPECT_NE(br.table.find(std::string("| ") + names[k] + " | haar+kazemi+parts+ceres |"),
               std::string::npos)
         << br.table;
