@@ -48,6 +48,26 @@ class PatchNet(nn.Module):
         return self.head(self.features(x - 0.5))
 
 
+def add_shared_options(ap):
+    """The options a stage and its shape head (train_shape_head.py) share, with
+    one default each: --val-fraction and --seed pick the held-out renders, so
+    equal defaults validate both on one set."""
+    ap.add_argument("--weight-decay", type=float, default=1e-4)
+    ap.add_argument("--hidden-weight", type=float, default=0.3)
+    ap.add_argument("--val-fraction", type=float, default=0.05)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=1)
+
+
+def init_torch(a):
+    """Seeds torch and sets its threads from the shared options."""
+    torch.manual_seed(a.seed)
+    torch.set_num_threads(a.threads)
+    # Debian's oneDNN path is 2-3x slower than the native kernels on these
+    # small convolutions (measured), and the native ones are deterministic.
+    torch.backends.mkldnn.enabled = False
+
+
 def held_out(samples, fraction, seed):
     """Per crop row, whether its render is held out for validation: a `fraction`
     of the (avatar, frame) renders, drawn with `seed` (train_shape_head.py uses
@@ -77,20 +97,12 @@ def main():
     ap.add_argument("--epochs", type=int, default=4)
     ap.add_argument("--batch", type=int, default=256)
     ap.add_argument("--lr", type=float, default=3e-3)
-    ap.add_argument("--weight-decay", type=float, default=1e-4)
     ap.add_argument("--widths", default="16,32,64,128")
-    ap.add_argument("--hidden-weight", type=float, default=0.3)
     ap.add_argument("--passes", type=int, default=1, help="corrections per frame at run time")
-    ap.add_argument("--val-fraction", type=float, default=0.05)
-    ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--seed", type=int, default=1)
+    add_shared_options(ap)
     a = ap.parse_args()
 
-    torch.manual_seed(a.seed)
-    torch.set_num_threads(a.threads)
-    # Debian's oneDNN path is 2-3x slower than the native kernels on these
-    # small convolutions (measured), and the native ones are deterministic.
-    torch.backends.mkldnn.enabled = False
+    init_torch(a)
     info = json.load(open(os.path.join(a.crops, "crops.json")))
     patches = np.load(os.path.join(a.crops, "patches.npy"))
     offsets = np.load(os.path.join(a.crops, "offsets.npy")).astype(np.float32)

@@ -38,7 +38,8 @@ import torch.nn as nn
 from onnx import numpy_helper
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from train_part_cnn import fmt, held_out, r4  # noqa: E402  (the stage's split and formats)
+from train_part_cnn import (add_shared_options, fmt, held_out, init_torch,  # noqa: E402
+                            r4)  # the stage's options, split and formats
 
 
 class OnnxPatchNet(nn.Module):
@@ -126,17 +127,11 @@ def main():
     ap.add_argument("--epochs", type=int, default=60)
     ap.add_argument("--batch", type=int, default=64, help="frames per step")
     ap.add_argument("--lr", type=float, default=1e-3)
-    ap.add_argument("--weight-decay", type=float, default=1e-4)
     ap.add_argument("--hidden", type=int, default=256)
-    ap.add_argument("--hidden-weight", type=float, default=0.3)
-    ap.add_argument("--val-fraction", type=float, default=0.05)
-    ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--seed", type=int, default=1)
+    add_shared_options(ap)
     a = ap.parse_args()
 
-    torch.manual_seed(a.seed)
-    torch.set_num_threads(a.threads)
-    torch.backends.mkldnn.enabled = False  # as train_part_cnn.py
+    init_torch(a)
     info = json.load(open(os.path.join(a.crops, "crops.json")))
     desc = json.load(open(a.stage + ".json"))
     patches = np.load(os.path.join(a.crops, "patches.npy"), mmap_mode="r")
