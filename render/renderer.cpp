@@ -682,8 +682,93 @@ AE_KERNEL_INLINE void RenderBlocksBody(const ShadeContext& ctx, const uint32_t* 
   }
 }
 
+// The listed pixels (index y * width + x, checked by the caller), each with
+// all its samples: 16 / spp pixels per packet, lane i sample i % spp of pixel
+// i / spp. A lane's ray, shading and sample sum are RenderTileBody's
+// arithmetic on the same pixel and sample (no FMA contraction in this
+// module, shading lane by lane), so every pixel is the full render's pixel.
+// Colour only (the caller checks that the context has no AOVs).
+AE_KERNEL_INLINE void RenderPixelsBody(const ShadeContext& ctx, const uint32_t* pixels,
+                                       size_t count) {
+  RTCIntersectContext ictx;
+  rtcInitIntersectContext(&ictx);
+  ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  const CameraModel& cam = *ctx.camera;
+  const glm::vec3 org = cam.position();
+  const glm::vec3 fwd = cam.forward();
+  const glm::vec3 d00 = cam.ray_d0();
+  const glm::vec3 ddx = cam.ray_dpx(), ddy = cam.ray_dpy();
+  const float znear = cam.znear();
+  const float zfar = cam.zfar();
+  const float inf = std::numeric_limits<float>::infinity();
+  const int spp = ctx.spp;
+  const float inv_spp = 1.0f / static_cast<float>(spp);
+  const int per_packet = kLanes / spp;
+  const uint32_t width = static_cast<uint32_t>(ctx.width);
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kLanes];
+  alignas(64) float color[3][kLanes];
+  alignas(64) int lane_x[kLanes], lane_y[kLanes], lane_used[kLanes];
+  alignas(64) float off_x[kLanes], off_y[kLanes];
+  Surface surface;
+  for (size_t p0 = 0; p0 < count; p0 += static_cast<size_t>(per_packet)) {
+    const int n = static_cast<int>(std::min<size_t>(per_packet, count - p0));
+    for (int i = 0; i < kLanes; ++i) {
+      const int q = i / spp;
+      const uint32_t pixel = pixels[p0 + static_cast<size_t>(q < n ? q : 0)];
+      lane_x[i] = static_cast<int>(pixel % width);
+      lane_y[i] = static_cast<int>(pixel / width);
+      lane_used[i] = q < n;
+      const SampleOffset off = ctx.pattern[i % spp];
+      off_x[i] = off.x;
+      off_y[i] = off.y;
+    }
+    // Primary rays: RenderTileBody's lane arithmetic (CameraModel::Ray).
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) {
+      valid[i] = -lane_used[i];
+      const float px = static_cast<float>(lane_x[i]) + off_x[i];
+      const float py = static_cast<float>(lane_y[i]) + off_y[i];
+      const float dx = (d00.x + px * ddx.x) + py * ddy.x;
+      const float dy = (d00.y + px * ddx.y) + py * ddy.y;
+      const float dz = (d00.z + px * ddx.z) + py * ddy.z;
+      const float inv = 1.0f / std::sqrt((dx * dx + dy * dy) + dz * dz);
+      const float ux = dx * inv, uy = dy * inv, uz = dz * inv;
+      const float cs = (ux * fwd.x + uy * fwd.y) + uz * fwd.z;
+      rh.ray.org_x[i] = org.x;
+      rh.ray.org_y[i] = org.y;
+      rh.ray.org_z[i] = org.z;
+      rh.ray.dir_x[i] = ux;
+      rh.ray.dir_y[i] = uy;
+      rh.ray.dir_z[i] = uz;
+      rh.ray.tnear[i] = znear / cs;
+      const float tfar = zfar / cs;
+      rh.ray.tfar[i] = zfar > 0.0f ? tfar : inf;
+      rh.ray.time[i] = 0.0f;
+      rh.ray.mask[i] = 0xFFFFFFFFu;
+      rh.ray.id[i] = static_cast<unsigned>(i);
+      rh.ray.flags[i] = 0;
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, ctx.scene, &ictx, &rh);
+    ShadePacket(ctx, &ictx, rh, valid, &surface, color);
+    // RenderTileBody's sum: sample 0, then + each further sample in order,
+    // then the scale by 1 / spp.
+    for (int q = 0; q < n; ++q) {
+      float* out = ctx.rgb + 3 * static_cast<size_t>(pixels[p0 + static_cast<size_t>(q)]);
+      for (int c = 0; c < 3; ++c) {
+        float sum = color[c][q * spp];
+        for (int k = 1; k < spp; ++k) sum = sum + color[c][q * spp + k];
+        out[c] = sum * inv_spp;
+      }
+    }
+  }
+}
+
 using TileKernel = void (*)(const ShadeContext&, int, int, int, int);
 using BlocksKernel = void (*)(const ShadeContext&, const uint32_t*, size_t, int);
+using PixelsKernel = void (*)(const ShadeContext&, const uint32_t*, size_t);
 
 __attribute__((target("arch=x86-64-v4"))) void RenderTileV4(const ShadeContext& ctx, int x0, int y0,
                                                             int x1, int y1) {
@@ -706,6 +791,17 @@ __attribute__((target("arch=x86-64-v3"))) void RenderBlocksV3(const ShadeContext
 }
 void RenderBlocksBaseline(const ShadeContext& ctx, const uint32_t* b, size_t n, int bx) {
   RenderBlocksBody(ctx, b, n, bx);
+}
+__attribute__((target("arch=x86-64-v4"))) void RenderPixelsV4(const ShadeContext& ctx,
+                                                              const uint32_t* p, size_t n) {
+  RenderPixelsBody(ctx, p, n);
+}
+__attribute__((target("arch=x86-64-v3"))) void RenderPixelsV3(const ShadeContext& ctx,
+                                                              const uint32_t* p, size_t n) {
+  RenderPixelsBody(ctx, p, n);
+}
+void RenderPixelsBaseline(const ShadeContext& ctx, const uint32_t* p, size_t n) {
+  RenderPixelsBody(ctx, p, n);
 }
 
 TileKernel KernelFor(RenderKernel k) {
@@ -734,6 +830,20 @@ BlocksKernel BlocksKernelFor(RenderKernel k) {
       break;
   }
   return BlocksKernelFor(BestRenderKernel());
+}
+
+PixelsKernel PixelsKernelFor(RenderKernel k) {
+  switch (k) {
+    case RenderKernel::kX86_64_V4:
+      return RenderPixelsV4;
+    case RenderKernel::kX86_64_V3:
+      return RenderPixelsV3;
+    case RenderKernel::kBaseline:
+      return RenderPixelsBaseline;
+    case RenderKernel::kAuto:
+      break;
+  }
+  return PixelsKernelFor(BestRenderKernel());
 }
 
 bool Finite(float v) { return std::isfinite(v); }
@@ -1193,6 +1303,21 @@ void Renderer::RenderBlocks(const uint32_t* blocks, size_t count) {
       throw InternalError("Renderer::RenderBlocks: block " + std::to_string(blocks[i]) +
                           " outside the image's " + std::to_string(total));
   BlocksKernelFor(o.kernel)(im.ctx, blocks, count, bx_count);
+  im.timings.trace_shade_ms += MsSince(t0);
+}
+
+void Renderer::RenderPixels(const uint32_t* pixels, size_t count) {
+  Impl& im = *impl_;
+  if (!im.bound) throw InternalError("Renderer::RenderPixels without BeginBlocks");
+  if (im.ctx.aovs) throw InternalError("Renderer::RenderPixels: AOVs are not supported");
+  const auto t0 = std::chrono::steady_clock::now();
+  const RenderOptions& o = im.options;
+  const uint32_t total = static_cast<uint32_t>(o.width) * static_cast<uint32_t>(o.height);
+  for (size_t i = 0; i < count; ++i)
+    if (pixels[i] >= total)
+      throw InternalError("Renderer::RenderPixels: pixel " + std::to_string(pixels[i]) +
+                          " outside the image's " + std::to_string(total));
+  PixelsKernelFor(o.kernel)(im.ctx, pixels, count);
   im.timings.trace_shade_ms += MsSince(t0);
 }
 

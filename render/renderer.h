@@ -129,6 +129,14 @@ class Renderer {
   int BlocksY() const;
   void BeginBlocks(const Frame& frame, Image* image);
   void RenderBlocks(const uint32_t* blocks, size_t count);
+  // Traces the listed pixels (index y * width + x), each with all its
+  // samples, into the bound image: 16 / spp pixels of any place per 16-ray
+  // packet, for pixels read one by one (a regression tree's samples), where a
+  // block would trace 16 pixels for one. Bit-identical to the same pixels of
+  // Render(frame): each lane's ray, shading and sample sum is the block
+  // kernel's arithmetic (tests/render/render_pixels_test.cpp checks every
+  // pixel of a frame). Colour only: options.aovs must be off.
+  void RenderPixels(const uint32_t* pixels, size_t count);
 
   // The geometry half of Render: refits the BVH to the frame's positions
   // without tracing, so Visible() tests this frame (the landmark oracle needs

@@ -35,3 +35,7 @@ add_dependencies(render_kernel_dispatch_test avatars)
 ae_add_test(NAME render_visibility_scene_test SOURCES visibility_scene_test.cpp
   LIBS ae_render ae_assets)
 add_dependencies(render_visibility_scene_test avatars demo_sequences)
+
+# Single pixels traced on demand are the full render's pixels.
+ae_add_test(NAME render_pixels_test SOURCES render_pixels_test.cpp LIBS ae_render)
+add_dependencies(render_pixels_test avatars)

@@ -1,0 +1,120 @@
+// Renderer::RenderPixels (the scoring path's single pixels, issue 14): every
+// pixel of a frame, traced in packets of pixels from all over the image in a
+// shuffled order, is bit-identical to the full render's pixel, with and
+// without shadows, at 1 and 4 spp, under each Embree kernel set this CPU
+// runs and each of our packet kernels.
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "decoder/decoder.h"
+#include "decoder/error.h"
+#include "decoder/gltf_loader.h"
+#include "render/renderer.h"
+
+namespace ae {
+namespace {
+
+const Avatar& Amara() {
+  static const Avatar a = LoadAvatar(std::string(AE_ASSET_DIR) + "/avatars/amara/amara.gltf");
+  return a;
+}
+
+// Open lips, teeth, a blink and a smile: several materials and textures.
+Frame Expression(const Avatar& a) {
+  std::vector<float> w(a.coefficient_names.size(), 0.0f);
+  auto set = [&](const char* name, float v) {
+    for (size_t i = 0; i < w.size(); ++i)
+      if (a.coefficient_names[i] == name) w[i] = v;
+  };
+  set("jawOpen", 0.45f);
+  set("mouthSmileLeft", 0.6f);
+  set("eyeBlinkRight", 0.7f);
+  set("browInnerUp", 0.5f);
+  return Decoder(a).Decode(w);
+}
+
+size_t DifferingPixels(const Image& a, const Image& b) {
+  size_t n = 0;
+  for (size_t p = 0; p < a.pixel_count(); ++p)
+    n += std::memcmp(&a.rgb[3 * p], &b.rgb[3 * p], 3 * sizeof(float)) != 0;
+  return n;
+}
+
+bool CpuRuns(const std::string& isa) {
+  if (isa == "avx2") return __builtin_cpu_supports("x86-64-v3");
+  if (isa == "avx512") return __builtin_cpu_supports("x86-64-v4");
+  return true;
+}
+
+using Param = std::tuple<int, bool, const char*>;  // spp, shadows, Embree isa ("" = best)
+
+class RenderPixelsTest : public ::testing::TestWithParam<Param> {};
+
+TEST_P(RenderPixelsTest, EveryPixelIsTheFullRendersPixel) {
+  const auto [spp, shadows, isa] = GetParam();
+  if (!CpuRuns(isa)) GTEST_SKIP() << "embree isa " << isa << ": not supported by this CPU";
+  const Frame frame = Expression(Amara());
+  for (RenderKernel kernel : {RenderKernel::kAuto, RenderKernel::kBaseline}) {
+    RenderOptions o;
+    o.spp = spp;
+    o.shadows = shadows;
+    o.threads = 1;
+    o.aovs = false;
+    o.kernel = kernel;
+    o.embree_isa = isa;
+    Renderer full(Amara(), o), lazy(Amara(), o);
+    Image ref, image;
+    full.Render(frame, &ref);
+    lazy.BeginBlocks(frame, &image);
+    std::fill(image.rgb.begin(), image.rgb.end(), -1.0f);
+    std::vector<uint32_t> order(ref.pixel_count());
+    std::iota(order.begin(), order.end(), 0u);
+    std::mt19937 rng(7);
+    std::shuffle(order.begin(), order.end(), rng);
+    // Requests of 1 to 700 pixels, so packets mix pixels of every part of
+    // the image and partial packets occur.
+    std::uniform_int_distribution<size_t> size(1, 700);
+    for (size_t i = 0; i < order.size();) {
+      const size_t n = std::min(size(rng), order.size() - i);
+      lazy.RenderPixels(order.data() + i, n);
+      i += n;
+    }
+    size_t face = 0;
+    for (size_t p = 0; p < ref.pixel_count(); ++p)
+      face += std::memcmp(&ref.rgb[3 * p], &o.background[0], 3 * sizeof(float)) != 0;
+    ASSERT_GT(face, 100000u) << "the face covers much of the frame";
+    EXPECT_EQ(DifferingPixels(ref, image), 0u)
+        << "kernel " << RenderKernelName(kernel) << ", embree '" << isa << "'";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Settings, RenderPixelsTest,
+                         ::testing::Combine(::testing::Values(1, 4), ::testing::Bool(),
+                                            ::testing::Values("", "sse2", "avx2")));
+
+TEST(RenderPixels, NeedsBoundFrameAndNoAovs) {
+  RenderOptions o;
+  o.threads = 1;
+  o.aovs = false;
+  Renderer r(Amara(), o);
+  const uint32_t p = 0;
+  EXPECT_THROW(r.RenderPixels(&p, 1), Error);  // no BeginBlocks
+  Image image;
+  r.BeginBlocks(Expression(Amara()), &image);
+  const uint32_t outside = static_cast<uint32_t>(o.width * o.height);
+  EXPECT_THROW(r.RenderPixels(&outside, 1), Error);
+  o.aovs = true;
+  Renderer with_aovs(Amara(), o);
+  with_aovs.BeginBlocks(Expression(Amara()), &image);
+  EXPECT_THROW(with_aovs.RenderPixels(&p, 1), Error);
+}
+
+}  // namespace
+}  // namespace ae
