@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <tuple>
@@ -178,6 +179,11 @@ std::string DetectorOptions::Validate() const {
   if (passes != 1 && passes != 2) return "passes = " + std::to_string(passes) + ": must be 1 or 2";
   if (evaluator != "opencv" && evaluator != "native")
     return "evaluator = '" + evaluator + "': must be opencv or native";
+  if (!(track_tolerance > 0 && track_tolerance <= 1))
+    return "track_tolerance = " + std::to_string(track_tolerance) + ": must be in (0, 1]";
+  if (!(track_min_correlation >= -1 && track_min_correlation <= 1))
+    return "track_min_correlation = " + std::to_string(track_min_correlation) +
+           ": must be in [-1, 1]";
   return face.Validate();
 }
 
@@ -208,7 +214,10 @@ Facemark LoadFacemark(const std::string& path, bool native) {
 
 // Fits `f` in `box`; writes f.mean.size() points to `xy`. False when the
 // facemark crop is empty.
-bool Fit(PixelSource& source, const FaceBox& box, Facemark& f, float* xy, DetectorTimings* t) {
+// `first_level` (optional): the native model's first-level intensities
+// (KazemiModel::Fit); left empty by the "opencv" evaluator.
+bool Fit(PixelSource& source, const FaceBox& box, Facemark& f, float* xy, DetectorTimings* t,
+         std::vector<int>* first_level = nullptr) {
   using Clock = std::chrono::steady_clock;
   const auto ta = Clock::now();
   const Image& image = source.image();
@@ -216,10 +225,11 @@ bool Fit(PixelSource& source, const FaceBox& box, Facemark& f, float* xy, Detect
       FacemarkCrop(box.x, box.y, box.width, box.height, image.width, image.height);
   if (crop.width <= 0 || crop.height <= 0) return false;
   if (f.native) {
-    f.native->Fit(source, FaceBox{crop.x, crop.y, crop.width, crop.height}, box, xy);
+    f.native->Fit(source, FaceBox{crop.x, crop.y, crop.width, crop.height}, box, xy, first_level);
     t->fit_ms += Ms(ta, Clock::now());
     return true;
   }
+  if (first_level) first_level->clear();
   const PixelRect all{crop.x, crop.y, crop.x + crop.width, crop.y + crop.height};
   source.Need(&all, 1);
   const cv::Mat bgr = EncodeBgr8(image, crop);
@@ -278,6 +288,10 @@ struct LandmarkDetector::Impl {
   std::vector<Facemark> parts;
   std::vector<std::unique_ptr<CnnPartModel>> cnn_parts;
   int passes = 1;
+  float track_tolerance = 0.1f;
+  float track_min_correlation = 0.5f;
+  bool tracked = false;
+  std::vector<int> appearance;
   std::string hash;
   DetectorTimings timings;
   std::vector<float> part_xy;
@@ -288,6 +302,8 @@ LandmarkDetector::LandmarkDetector(const DetectorOptions& options) : impl_(new I
   const bool native = options.evaluator == "native";
   impl_->face = LoadFacemark(options.model, native);
   impl_->passes = options.passes;
+  impl_->track_tolerance = options.track_tolerance;
+  impl_->track_min_correlation = options.track_min_correlation;
   impl_->hash = HashFile(options.model);
   const int n = static_cast<int>(impl_->face.mean.size());
   for (const PartModel& pm : options.parts) {
@@ -327,6 +343,7 @@ std::string LandmarkDetector::id() const {
 int LandmarkDetector::points() const { return static_cast<int>(impl_->face.mean.size()); }
 const std::string& LandmarkDetector::model_hash() const { return impl_->hash; }
 const DetectorTimings& LandmarkDetector::last_timings() const { return impl_->timings; }
+bool LandmarkDetector::last_tracked() const { return impl_->tracked; }
 
 bool LandmarkDetector::Detect(const Image& image, float* xy, FaceBox* box_out) {
   FullImageSource source(image);
@@ -334,21 +351,88 @@ bool LandmarkDetector::Detect(const Image& image, float* xy, FaceBox* box_out) {
 }
 
 bool LandmarkDetector::Detect(PixelSource& source, float* xy, FaceBox* box_out) {
+  impl_->timings = {};
+  impl_->tracked = false;
+  FaceBox box;
+  if (!FitFace(source, xy, &box, nullptr)) return false;
+  FitParts(source, xy);
+  if (box_out) *box_out = box;
+  return true;
+}
+
+bool LandmarkDetector::FitFace(PixelSource& source, float* xy, FaceBox* box,
+                               std::vector<int>* first_level) {
   using Clock = std::chrono::steady_clock;
   const Image& image = source.image();
-  impl_->timings = {};
   const auto t0 = Clock::now();
-  FaceBox box;
-  const bool found = impl_->finder->Find(source, &box);
+  const bool found = impl_->finder->Find(source, box);
   impl_->timings.face_ms = Ms(t0, Clock::now());
   if (!found) return false;
-  if (!Fit(source, box, impl_->face, xy, &impl_->timings)) return false;
+  if (!Fit(source, *box, impl_->face, xy, &impl_->timings, first_level)) return false;
   if (impl_->passes == 2) {
     FaceBox second;
     if (BoxFromShape(impl_->face.mean, xy, image.width, image.height, &second) &&
-        Fit(source, second, impl_->face, xy, &impl_->timings))
-      box = second;
+        Fit(source, second, impl_->face, xy, &impl_->timings, first_level))
+      *box = second;
   }
+  return true;
+}
+
+namespace {
+
+// Pearson correlation of two equally long intensity lists; 0 when either
+// is constant or they differ in length.
+double Correlation(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.size() != b.size() || a.empty()) return 0;
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
+  ma /= a.size(), mb /= b.size();
+  double ab = 0, aa = 0, bb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double x = a[i] - ma, y = b[i] - mb;
+    ab += x * y, aa += x * x, bb += y * y;
+  }
+  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0;
+}
+
+}  // namespace
+
+bool LandmarkDetector::Track(PixelSource& source, TrackState* state, float* xy, FaceBox* box_out) {
+  const Image& image = source.image();
+  const size_t n = impl_->face.mean.size();
+  impl_->timings = {};
+  impl_->tracked = false;
+  FaceBox box;
+  std::vector<int>& appearance = impl_->appearance;
+  if (state->face_xy.size() == 2 * n &&
+      BoxFromShape(impl_->face.mean, state->face_xy.data(), image.width, image.height, &box) &&
+      Fit(source, box, impl_->face, xy, &impl_->timings, &appearance)) {
+    // Kept when the face is still where the state puts it and the fit stays
+    // there: the first cascade level's samples (placed by the box alone)
+    // look like the previous frame's, and the fit's own box lies within the
+    // tolerance of the box it was placed in. A face that moved away, or a
+    // fit that drifted, is found again from scratch.
+    FaceBox own;
+    const double tol = impl_->track_tolerance * box.width;
+    impl_->tracked = (appearance.empty() ||
+                      Correlation(appearance, state->appearance) >= impl_->track_min_correlation) &&
+                     BoxFromShape(impl_->face.mean, xy, image.width, image.height, &own) &&
+                     std::abs(own.x - box.x) <= tol && std::abs(own.y - box.y) <= tol &&
+                     std::abs(own.width - box.width) <= tol;
+  }
+  if (!impl_->tracked && !FitFace(source, xy, &box, &appearance)) {
+    state->Reset();
+    return false;
+  }
+  state->face_xy.assign(xy, xy + 2 * n);
+  state->appearance = appearance;
+  FitParts(source, xy);
+  if (box_out) *box_out = box;
+  return true;
+}
+
+void LandmarkDetector::FitParts(PixelSource& source, float* xy) {
+  using Clock = std::chrono::steady_clock;
   for (Facemark& part : impl_->parts) {
     FaceBox pb;
     if (!PartBox(xy, part.indices, &pb)) continue;
@@ -364,8 +448,6 @@ bool LandmarkDetector::Detect(PixelSource& source, float* xy, FaceBox* box_out) 
     for (auto& cnn : impl_->cnn_parts) cnn->Fit(source, xy);
     impl_->timings.cnn_ms = Ms(tc, Clock::now());
   }
-  if (box_out) *box_out = box;
-  return true;
 }
 
 }  // namespace ae

@@ -89,7 +89,34 @@ struct DetectorOptions {
   // points to 1e-3 px in landmarks_detector_test and the same bench table, at
   // ~1/10 of the cost); "opencv" calls cv::face::FacemarkKazemi::fit.
   std::string evaluator = "native";
+  // Tracking (LandmarkDetector::Track): a tracked fit is kept when the box
+  // that best places the mean shape on its points lies within this fraction
+  // of the side of the box it was fitted in (each corner coordinate and the
+  // side); else the frame is detected from scratch. In (0, 1].
+  float track_tolerance = 0.1f;
+  // Tracking: a tracked fit is kept only when the intensities its first
+  // cascade level read (sample points placed by the box alone) correlate at
+  // least this much (Pearson) with the previous frame's: the face is still
+  // where the state puts it. "native" evaluator only (the "opencv" one
+  // keeps the box test alone). In [-1, 1].
+  float track_min_correlation = 0.5f;
   std::string Validate() const;
+};
+
+// The longest track the pipeline accepts (--track-interval): a range that
+// starts inside a track first landmarks at most this many frames minus one.
+constexpr int kMaxTrackInterval = 256;
+
+// What one frame of a sequence hands the next when the detector tracks
+// (LandmarkDetector::Track). Empty: no face to track from.
+struct TrackState {
+  // The face model's points after its passes (before the part and CNN
+  // models replace some), points() (x, y) pairs in image pixels.
+  std::vector<float> face_xy;
+  // The intensities the face model's first cascade level read in the fit
+  // that gave face_xy (DetectorOptions::track_min_correlation).
+  std::vector<int> appearance;
+  void Reset() { face_xy.clear(), appearance.clear(); }
 };
 
 // Per-frame cost of the last Detect, milliseconds (wall clock, one thread).
@@ -115,6 +142,17 @@ class LandmarkDetector {
   // The same, reading only the pixels it states to `source` (bit-identical
   // to Detect on the full image whose pixels the source gives).
   bool Detect(PixelSource& source, float* xy, FaceBox* box = nullptr);
+  // Tracking from the previous frame (issue 14): with a non-empty `state`
+  // the face pass and the first facemark pass are skipped, and the face
+  // model is fitted once in the box that best places its mean shape on
+  // state->face_xy (the box the second pass uses, here from the previous
+  // frame). A fit outside DetectorOptions::track_tolerance of that box, or
+  // an empty state, is a Detect from scratch. The part and CNN models run as
+  // in Detect. `state` is then this frame's (empty when no face is found).
+  // Reads only the pixels it states to `source`, like Detect.
+  bool Track(PixelSource& source, TrackState* state, float* xy, FaceBox* box = nullptr);
+  // Whether the last Track kept its tracked fit (false after Detect).
+  bool last_tracked() const;
 
   int points() const;
   // "haar+kazemi", "haar+kazemi+parts" with part models, then "+cnn" with
@@ -126,6 +164,12 @@ class LandmarkDetector {
   const DetectorTimings& last_timings() const;
 
  private:
+  // The face pass and the face model's passes; false when no face is found.
+  // `first_level`: the last face-model fit's first-level intensities.
+  bool FitFace(PixelSource& source, float* xy, FaceBox* box, std::vector<int>* first_level);
+  // The part models, then the CNN part models, on the face model's points.
+  void FitParts(PixelSource& source, float* xy);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

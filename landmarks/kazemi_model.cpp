@@ -132,8 +132,8 @@ KazemiModel::~KazemiModel() = default;
 
 int KazemiModel::points() const { return impl_->points; }
 
-void KazemiModel::Fit(PixelSource& source, const FaceBox& crop, const FaceBox& box,
-                      float* xy) const {
+void KazemiModel::Fit(PixelSource& source, const FaceBox& crop, const FaceBox& box, float* xy,
+                      std::vector<int>* first_level) const {
   const Impl& m = *impl_;
   const Image& image = source.image();
   const Srgb8Encoder& enc = Srgb8Encoder::Get();
@@ -185,6 +185,7 @@ void KazemiModel::Fit(PixelSource& source, const FaceBox& crop, const FaceBox& b
       }
       intensity[j] = v;
     }
+    if (c == 0 && first_level) *first_level = intensity;
     for (int tr = 0; tr < m.trees; ++tr) {
       const size_t base = (static_cast<size_t>(c) * m.trees + tr) * n_per_tree;
       size_t node = 0;

@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "landmarks/detector.h"
 #include "landmarks/pixel_source.h"
@@ -28,8 +29,12 @@ class KazemiModel {
   // Fits the model in `box` as FacemarkKazemi::fit does on the image crop
   // `crop` (x, y, width, height; pixels outside it read as 0) and writes
   // points() (x, y) pairs in full-image pixels to `xy`.
-  // Every pixel it reads is first requested from `source`.
-  void Fit(PixelSource& source, const FaceBox& crop, const FaceBox& box, float* xy) const;
+  // Every pixel it reads is first requested from `source`. `first_level`
+  // (optional) receives the intensities the first cascade level read: the
+  // sRGB gray values at the model's first-level sample points placed by the
+  // mean shape in `box` (0 outside the crop), one per sample.
+  void Fit(PixelSource& source, const FaceBox& crop, const FaceBox& box, float* xy,
+           std::vector<int>* first_level = nullptr) const;
 
  private:
   struct Impl;

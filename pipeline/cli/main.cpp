@@ -226,6 +226,11 @@ int main(int argc, char** argv) {
   lmk_cmd->add_flag("--no-refine", lmk_no_refine, "No Ceres refinement (the default)");
   lmk_cmd->add_option("--evaluator", lmk.evaluator, "native or opencv (same model, same points)")
       ->capture_default_str();
+  lmk_cmd
+      ->add_option("--track-interval", lmk.track_interval,
+                   "Image detector: track each frame from the previous one, finding the face "
+                   "from scratch every K frames, as score does (1 = every frame from scratch)")
+      ->capture_default_str();
   AddAnchorOptions(lmk_cmd, &lmk.anchors);
   lmk_cmd->add_option("--overlay", lmk.overlay_dir, "Also write overlay PNGs to this folder");
   lmk_cmd->add_option("--spp", lmk.render.spp, "Samples per pixel: 1, 4 or 16")
@@ -382,6 +387,11 @@ int main(int argc, char** argv) {
   score_cmd->add_flag("--full-frames", score.full_frames,
                       "Render whole frames before the image detector runs (default: trace "
                       "only the pixels it reads; same landmarks, bit for bit)");
+  score_cmd
+      ->add_option("--track-interval", score.track_interval,
+                   "Image detector: track each frame from the previous one, finding the face "
+                   "from scratch every K frames (1 = every frame from scratch)")
+      ->capture_default_str();
   score_cmd
       ->add_option("--closure-threshold", score.closure_threshold_px,
                    "Lip closure: every inner-lip pair within this many px")
@@ -652,8 +662,10 @@ int main(int argc, char** argv) {
       lmk.refine = lmk_refine;
       const ae::LandmarksJobResult r = ae::RunLandmarksJob(lmk);
       if (!r.warning.empty()) std::fprintf(stderr, "avatar-eval: warning: %s\n", r.warning.c_str());
-      std::fprintf(stderr, "landmarks of %ld frames (face found on %ld) to %s.npy in %.2f s\n",
-                   r.frames, r.found, r.prefix.c_str(), r.seconds);
+      std::fprintf(stderr,
+                   "landmarks of %ld frames (face found on %ld, %ld tracked from the previous "
+                   "frame) to %s.npy in %.2f s\n",
+                   r.frames, r.found, r.tracked, r.prefix.c_str(), r.seconds);
     } else if (*train_cmd) {
       train.mirror = !train_no_mirror;
       train.set.mix = ae::ParseDistributionMix(train_mix, "--mix");

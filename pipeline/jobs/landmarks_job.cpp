@@ -82,6 +82,9 @@ std::string LandmarksJobOptions::Validate() const {
     return "--coeffs, --set or --images: one of them is required";
   }
   if (coeffs.empty() && !frames.empty()) return "--frames: needs --coeffs";
+  if (track_interval < 1 || track_interval > kMaxTrackInterval)
+    return "--track-interval = " + std::to_string(track_interval) + ": must be in [1, " +
+           std::to_string(kMaxTrackInterval) + "] (1 = every frame from scratch)";
   if (std::string p = refine_options.Validate(); !p.empty()) return p;
   if (std::string p = face.Validate(); !p.empty()) return p;
   if (evaluator != "native" && evaluator != "opencv")
@@ -119,7 +122,8 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     if (sch.size() != detector->points())
       throw InputError(model + ": model has " + std::to_string(detector->points()) +
                        " landmarks, scheme " + sch.name + " has " + std::to_string(sch.size()));
-    info.detector = detector->id() + (o.refine ? "+ceres" : "");
+    info.detector = detector->id() + (o.refine ? "+ceres" : "") +
+                    (o.track_interval > 1 ? "+track" + std::to_string(o.track_interval) : "");
     info.model_hash = detector->model_hash();
     if (o.refine) shape_model = ReadShapeModel(model + ".shape.npy");
   };
@@ -131,12 +135,20 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
   LandmarksJobResult result;
   Image image;
 
+  // Tracking: frame t from frame t - 1, from scratch at keyframes (t a
+  // multiple of the interval), as score does.
+  const bool tracking = o.detector == "image" && o.track_interval > 1;
+  TrackState track;
   auto process = [&](int t, long frame_index, const Image& img, const float* oracle_xy,
                      const uint8_t* oracle_vis) {
+    if (tracking && frame_index % o.track_interval == 0) track.Reset();
     float* xy = lm.frame_xy(t);
     uint8_t* vis = lm.frame_visibility(t);
     if (detector) {
-      if (detector->Detect(img, xy)) {
+      FullImageSource source(img);
+      const bool found = tracking ? detector->Track(source, &track, xy) : detector->Detect(img, xy);
+      result.tracked += detector->last_tracked() ? 1 : 0;
+      if (found) {
         if (o.refine) RefineShape(shape_model, o.refine_options, xy, lm.points, xy);
         // The image detector reports every point it fits as visible: it has
         // no notion of occlusion.
@@ -221,6 +233,20 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     lm.image_width = ro.width;
     lm.image_height = ro.height;
     Progress progress("landmarks", frames.size());
+    // Warm-up: the frames of the first track before the range, landmarked
+    // into a scratch row and dropped.
+    if (tracking) {
+      Landmarks scratch;
+      scratch.Resize(1, scheme.size());
+      for (long t = frames.begin() - frames.begin() % o.track_interval; t < frames.begin(); ++t) {
+        frames.Weights(t, &weights);
+        decoder.Decode(weights.data(), weights.size(), &frame, frames.context(), t);
+        renderer->Render(frame, &image);
+        if (t % o.track_interval == 0) track.Reset();
+        FullImageSource source(image);
+        detector->Track(source, &track, scratch.frame_xy(0));
+      }
+    }
     for (long t = frames.begin(); t < frames.end(); ++t) {
       frames.Weights(t, &weights);
       decoder.Decode(weights.data(), weights.size(), &frame, frames.context(), t);

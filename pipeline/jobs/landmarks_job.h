@@ -66,6 +66,11 @@ struct LandmarksJobOptions {
   RefineOptions refine_options;
   FaceFinderOptions face;
   std::string evaluator = "native";  // DetectorOptions::evaluator: native or opencv
+  // Image detector: frames tracked from the previous one, from scratch at
+  // multiples of this (ScoreJobOptions::track_interval: the same landmarks
+  // as `score`); 1 = every frame from scratch. A --frames range that starts
+  // inside a track first landmarks its frames before the range.
+  int track_interval = 16;
 
   std::string out;          // output prefix, e.g. "out/LMK" (writes out/LMK.npy, ...)
   std::string overlay_dir;  // when set: overlay_dir/frame_NNNNNN.png per frame
@@ -79,7 +84,8 @@ struct LandmarksJobOptions {
 
 struct LandmarksJobResult {
   long frames = 0;
-  long found = 0;  // frames with a face (always all for the oracle)
+  long found = 0;    // frames with a face (always all for the oracle)
+  long tracked = 0;  // frames whose tracked fit was kept (LandmarkDetector::Track)
   double seconds = 0;
   std::string prefix;
   std::string warning;  // AvatarSequence::Warning() of `coeffs`, or ""

@@ -61,33 +61,46 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
   return m;
 }
 
+void SetTracking(int interval, LandmarkMethod* method) {
+  if (interval < 1)
+    throw UsageError("--track-interval = " + std::to_string(interval) +
+                     ": must be >= 1 (1 = every frame from scratch)");
+  if (!method->image || interval == method->track_interval) return;
+  if (method->track_interval > 1) throw InternalError("SetTracking: tracking set twice");
+  method->track_interval = interval;
+  if (interval > 1) method->id += "+track" + std::to_string(interval);
+}
+
 FrameLandmarker::FrameLandmarker(LandmarkMethod& method)
     : method_(method), detector_(std::move(method.first_detector)) {
   if (method.image && !detector_) detector_ = std::make_unique<LandmarkDetector>(method.detector);
 }
 
 bool FrameLandmarker::Run(const Avatar& avatar, const Frame& frame, const Renderer& renderer,
-                          const Image& image, int points, float* xy, uint8_t* vis) {
+                          const Image& image, int points, float* xy, uint8_t* vis,
+                          TrackState* track) {
   if (!detector_) {
     ProjectOracle(avatar, frame, renderer, xy, vis);
     return true;
   }
   FullImageSource source(image);
-  return Detect(source, points, xy, vis);
+  return Detect(source, points, xy, vis, track);
 }
 
 bool FrameLandmarker::RunOnDemand(const Avatar& avatar, const Frame& frame, OnDemandPixels& pixels,
-                                  int points, float* xy, uint8_t* vis) {
+                                  int points, float* xy, uint8_t* vis, TrackState* track) {
   pixels.Begin(frame);
   if (!detector_) {
     ProjectOracle(avatar, frame, pixels.renderer(), xy, vis);
     return true;
   }
-  return Detect(pixels, points, xy, vis);
+  return Detect(pixels, points, xy, vis, track);
 }
 
-bool FrameLandmarker::Detect(PixelSource& source, int points, float* xy, uint8_t* vis) {
-  if (!detector_->Detect(source, xy)) {
+bool FrameLandmarker::Detect(PixelSource& source, int points, float* xy, uint8_t* vis,
+                             TrackState* track) {
+  const bool found = track ? detector_->Track(source, track, xy) : detector_->Detect(source, xy);
+  if (!found) {
     std::fill_n(xy, 2 * points, std::numeric_limits<float>::quiet_NaN());
     std::fill_n(vis, points, 0);
     return false;

@@ -35,6 +35,12 @@ struct LandmarkMethod {
   // model hash (empty for the oracle): what results and caches record.
   std::string id = "oracle";
   std::string model_hash;
+  // Image detector: 1 detects every frame from scratch; K > 1 tracks frame t
+  // of a sequence from frame t - 1 (LandmarkDetector::Track) unless t is a
+  // multiple of K (a keyframe), so frame t's landmarks depend on frames
+  // floor(t / K) K .. t alone, whatever range, shard or thread count
+  // (SetTracking).
+  int track_interval = 1;
   // The detector loaded to check the model; the first FrameLandmarker made
   // from this method takes it over (loading a model costs ~0.25 s).
   std::unique_ptr<LandmarkDetector> first_detector;
@@ -54,6 +60,14 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
                                   const std::string& avatar_path,
                                   const RefineOptions& refine_options = {});
 
+// Sets method->track_interval (the image detector only; the oracle has
+// nothing to track) and records it in method->id ("+trackK"), so results and
+// GT caches name it. Throws ae::Error(kUsage) for interval < 1.
+void SetTracking(int interval, LandmarkMethod* method);
+
+// Whether frame `t` of a sequence starts a track: a multiple of `interval`.
+inline bool IsKeyframe(long t, int interval) { return interval <= 1 || t % interval == 0; }
+
 // One thread's landmarker (the image detector is not thread-safe).
 class FrameLandmarker {
  public:
@@ -65,16 +79,20 @@ class FrameLandmarker {
   // Landmarks of `frame`, which `renderer` last rendered (or updated) into
   // `image`: L (x, y) pixels into `xy`, L visibility flags into `vis`. False
   // when the image detector found no face (then NaN points, visibility 0).
+  // With `track` (the sequence's state, reset by the caller at keyframes),
+  // the image detector tracks from the previous frame; null: from scratch.
   bool Run(const Avatar& avatar, const Frame& frame, const Renderer& renderer, const Image& image,
-           int points, float* xy, uint8_t* vis);
+           int points, float* xy, uint8_t* vis, TrackState* track = nullptr);
   // The same for the scoring path: binds `frame` to `pixels` (BVH refit, no
   // tracing) and lets the detector trace only the blocks it reads.
   // Bit-identical to Render + Run (tests/pipeline/on_demand_test.cpp).
   bool RunOnDemand(const Avatar& avatar, const Frame& frame, OnDemandPixels& pixels, int points,
-                   float* xy, uint8_t* vis);
+                   float* xy, uint8_t* vis, TrackState* track = nullptr);
+  // Whether the last image detection kept its tracked fit.
+  bool last_tracked() const { return detector_ && detector_->last_tracked(); }
 
  private:
-  bool Detect(PixelSource& source, int points, float* xy, uint8_t* vis);
+  bool Detect(PixelSource& source, int points, float* xy, uint8_t* vis, TrackState* track);
 
   const LandmarkMethod& method_;
   std::unique_ptr<LandmarkDetector> detector_;

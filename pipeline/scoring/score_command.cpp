@@ -54,6 +54,7 @@ std::string ScoreCommand(const ScoreJobOptions& o) {
   text("--detector", o.detector, d.detector);
   text("--landmark-model", o.landmark_model);
   flag("--refine", o.refine);
+  num("--track-interval", o.track_interval, d.track_interval);
   num("--closure-threshold", o.closure_threshold_px, d.closure_threshold_px);
   num("--event-tolerance", o.summary.event_tolerance_frames, d.summary.event_tolerance_frames);
   num("--bootstrap", o.summary.bootstrap.resamples, d.summary.bootstrap.resamples);

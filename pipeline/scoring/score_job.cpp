@@ -79,18 +79,25 @@ std::string ScoreSummaryText(const ScoreJobResult& result) {
          "; vertex sets from " + r.settings.vertex_sets + "\n";
   std::snprintf(line, sizeof(line),
                 "%ld frames in %.1f s (%.1f frames/s, %d workers%s); per frame and worker: decode "
-                "%.2f ms, render %.2f ms, landmarks %.2f ms, metrics %.2f ms\n",
+                "%.2f ms, render %.2f ms (refit %.2f), landmarks %.2f ms, metrics %.2f ms\n",
                 result.frames, result.seconds,
                 result.seconds > 0 ? result.frames / result.seconds : 0.0, result.workers,
                 result.gt_from_cache ? ", GT landmarks from cache" : "", result.timings.decode_ms,
-                result.timings.render_ms, result.timings.detect_ms, result.timings.metrics_ms);
+                result.timings.render_ms, result.timings.refit_ms, result.timings.detect_ms,
+                result.timings.metrics_ms);
   out += line;
   if (result.timings.traced_fraction > 0) {
-    std::snprintf(line, sizeof(line), "pixels traced: %.1f%% of each frame (%s)\n",
+    std::snprintf(line, sizeof(line), "pixels traced: %.1f%% of each frame (%s)",
                   100.0 * result.timings.traced_fraction,
                   result.timings.traced_fraction < 1 ? "on demand, as the detector reads them"
                                                      : "full frames");
     out += line;
+    if (r.settings.detector_id.find("+track") != std::string::npos) {
+      std::snprintf(line, sizeof(line), "; %.1f%% of the frames tracked from the previous one",
+                    100.0 * result.timings.tracked_fraction);
+      out += line;
+    }
+    out += "\n";
   }
   return out;
 }

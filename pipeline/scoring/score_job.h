@@ -61,6 +61,12 @@ struct ScoreJobOptions {
   // runs, instead of tracing only the blocks it reads. Same landmarks, bit
   // for bit (the reference the on-demand path is tested against); slower.
   bool full_frames = false;
+  // Image detector: frame t is tracked from frame t - 1 (LandmarkDetector::
+  // Track: no face pass, one facemark pass) unless t is a multiple of this
+  // (then found from scratch); 1 = every frame from scratch. Frame t's
+  // landmarks depend on frames floor(t / K) K .. t only, so ranges, shards
+  // and thread counts give the same bytes.
+  int track_interval = 16;
   // The per-frame progress line on a terminal (io/progress.h); off in a
   // batch, which shows its own (pipeline/batch/batch_progress.h).
   bool frame_progress = true;
@@ -91,11 +97,15 @@ struct ScoreJobOptions {
 struct ScoreTimings {
   double decode_ms = 0;   // GT + prediction decode
   double render_ms = 0;   // BVH refit + trace/shade (prediction; GT when not cached)
+  double refit_ms = 0;    // of which the BVH refit
   double detect_ms = 0;   // landmark detection/projection (+ refinement)
   double metrics_ms = 0;  // per-frame records
   // Image detector: the share of the frame's pixels traced (1 with
   // full_frames; 0 for the oracle), over every landmarked frame.
   double traced_fraction = 0;
+  // Image detector: the share of landmarked frames whose tracked fit was
+  // kept (0 without tracking; keyframes and lost faces are not).
+  double tracked_fraction = 0;
 };
 
 struct ScoreJobResult {

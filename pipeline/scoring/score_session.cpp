@@ -179,6 +179,7 @@ AvatarSetup LoadAvatarSetup(const ScoreJobOptions& o) {
   s.render.threads = 1;   // parallelism is over frames (one renderer per worker)
   s.method = MakeLandmarkMethod(o.detector, o.landmark_model, o.refine, s.scheme, s.avatar_path,
                                 o.refine_options);
+  SetTracking(o.track_interval, &s.method);
   s.avatar_hash = AvatarHash(s.avatar_path, s.landmarks, o.avatar_descriptor);
   return s;
 }
@@ -283,7 +284,9 @@ struct Worker {
   Image image;
   UpperFaceDynamics dynamics;
   ScoreTimings time;         // sums, ms
-  double traced_blocks = 0;  // blocks the image detector had traced, summed over frames
+  double traced_pixels = 0;  // pixels the image detector had traced, summed over frames
+  long tracked_frames = 0;   // frames whose tracked fit was kept
+  TrackState gt_track, pred_track;
 };
 
 // Decodes frames t .. t + n - 1 of `seq` into frames[0 .. n); with
@@ -403,14 +406,16 @@ void WriteCachedGt(const AvatarSetup& a, const Setup& s, const std::string& entr
 
 // Landmarks of one frame into xy / vis (L points); false when no face was
 // found. The image detector traces only the pixels it reads unless `full`.
+// `track`: the sequence's tracking state (null: from scratch).
 bool Landmark(Worker& w, const AvatarSetup& a, const Frame& frame, bool full, int L, float* xy,
-              uint8_t* vis) {
+              uint8_t* vis, TrackState* track) {
   const auto t0 = Clock::now();
   if (w.visibility) {
     w.visibility->Update(frame.positions);
     const double refit_ms = w.visibility->last_update_ms();
     ProjectOracle(a.avatar, frame, *w.visibility, xy, vis);
     w.time.render_ms += refit_ms;
+    w.time.refit_ms += refit_ms;
     w.time.detect_ms += MsSince(t0) - refit_ms;
     return true;
   }
@@ -419,17 +424,19 @@ bool Landmark(Worker& w, const AvatarSetup& a, const Frame& frame, bool full, in
   if (full) {
     w.renderer->Render(frame, &w.image);
     render_ms = MsSince(t0);
-    found = w.landmarker.Run(a.avatar, frame, *w.renderer, w.image, L, xy, vis);
-    w.traced_blocks += static_cast<double>(w.pixels->blocks_total());
+    found = w.landmarker.Run(a.avatar, frame, *w.renderer, w.image, L, xy, vis, track);
+    w.traced_pixels += static_cast<double>(w.pixels->pixels_total());
   } else {
-    found = w.landmarker.RunOnDemand(a.avatar, frame, *w.pixels, L, xy, vis);
+    found = w.landmarker.RunOnDemand(a.avatar, frame, *w.pixels, L, xy, vis, track);
     const RenderTimings& rt = w.renderer->last_timings();
     render_ms = rt.bvh_update_ms + rt.trace_shade_ms;
-    w.traced_blocks += static_cast<double>(w.pixels->blocks_traced());
+    w.traced_pixels += static_cast<double>(w.pixels->pixels_traced());
   }
   const double all_ms = MsSince(t0);
   w.time.render_ms += render_ms;
+  w.time.refit_ms += w.renderer->last_timings().bvh_update_ms;
   w.time.detect_ms += all_ms - render_ms;
+  if (w.landmarker.last_tracked()) ++w.tracked_frames;
   return found;
 }
 
@@ -465,13 +472,21 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
   for (int i = 0; i < workers; ++i) {
     pool[i]->dynamics = UpperFaceDynamics(a.geometry.upper_face);
     pool[i]->time = {};
-    pool[i]->traced_blocks = 0;
+    pool[i]->traced_pixels = 0;
+    pool[i]->tracked_frames = 0;
   }
 
-  // Chunks of frames, cut at multiples of the chunk size from the window's
-  // start whatever the thread count; decode batches within them likewise.
+  // Chunks of frames, cut at multiples of the chunk size counted from frame
+  // 0 of the sequence whatever the thread count or range; decode batches
+  // within them likewise. A chunk is whole tracks (a multiple of the track
+  // interval K), so only a range that starts inside a track has one to
+  // warm up: its frames before the range are landmarked and dropped, and
+  // frame t's landmarks are those of any range holding t.
   const int batch = pool[0]->decoder.preferred_batch();
-  const long chunk = std::max<long>(4, batch);
+  const int K = a.method.track_interval;
+  const bool tracking = K > 1;
+  const long chunk = K * ((std::max(4, batch) + K - 1) / K);
+  const long first_chunk = s.begin / chunk;
   std::atomic<long> next{0}, done{0};
   std::atomic<bool> failed{false};
   std::mutex error_mutex;
@@ -479,30 +494,60 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
   std::exception_ptr error;
 
   auto work = [&](Worker& w) {
-    std::vector<float> pxy(2 * L);
-    std::vector<uint8_t> pvis(L);
+    std::vector<float> pxy(2 * L), wxy(2 * L);
+    std::vector<uint8_t> pvis(L), wvis(L);
+    TrackState* gt_track = tracking ? &w.gt_track : nullptr;
+    TrackState* pred_track = tracking ? &w.pred_track : nullptr;
     while (!failed.load()) {
-      const long c0 = next.fetch_add(chunk);
+      const long j = first_chunk + next.fetch_add(1);
+      const long c0 = std::max(s.begin, j * chunk) - s.begin;
       if (c0 >= n) break;
-      const long c1 = std::min(n, c0 + chunk);
-      for (long b0 = c0; b0 < c1; b0 += batch) {
-        const int k = static_cast<int>(std::min<long>(batch, c1 - b0));
-        long t = s.begin + b0;  // the frame an error is ordered by
-        try {
+      const long c1 = std::min(n, (j + 1) * chunk - s.begin);
+      long t = s.begin + c0;  // the frame an error is ordered by
+      try {
+        if (tracking) {
+          w.gt_track.Reset();
+          w.pred_track.Reset();
+          // Warm-up: the frames of the first track before the range.
+          for (long u = t - t % K; u < s.begin + c0; u += batch) {
+            const int k = static_cast<int>(std::min<long>(batch, s.begin + c0 - u));
+            t = u;
+            auto t0 = Clock::now();
+            if (!gt_cached) DecodeInto(w, s.gt, o.gt, u, k, w.gt_frames.data());
+            if (score_pred) DecodeInto(w, s.pred, o.pred, u, k, w.pred_frames.data());
+            w.time.decode_ms += MsSince(t0);
+            for (int q = 0; q < k; ++q) {
+              t = u + q;
+              if (!gt_cached)
+                Landmark(w, a, w.gt_frames[q], full, L, wxy.data(), wvis.data(), gt_track);
+              if (score_pred)
+                Landmark(w, a, w.pred_frames[q], full, L, wxy.data(), wvis.data(), pred_track);
+            }
+          }
+        }
+        for (long b0 = c0; b0 < c1; b0 += batch) {
+          const int k = static_cast<int>(std::min<long>(batch, c1 - b0));
+          t = s.begin + b0;
           auto t0 = Clock::now();
           DecodeInto(w, s.gt, o.gt, t, k, w.gt_frames.data(), gt_cached);
           if (score_pred) DecodeInto(w, s.pred, o.pred, t, k, w.pred_frames.data());
           w.time.decode_ms += MsSince(t0);
-          for (int j = 0; j < k; ++j) {
-            const long i = b0 + j;
+          for (int q = 0; q < k; ++q) {
+            const long i = b0 + q;
             t = s.begin + i;
-            Frame& gt_frame = w.gt_frames[j];
-            Frame& pred_frame = w.pred_frames[j];
+            if (tracking && IsKeyframe(t, K)) {
+              w.gt_track.Reset();
+              w.pred_track.Reset();
+            }
+            Frame& gt_frame = w.gt_frames[q];
+            Frame& pred_frame = w.pred_frames[q];
             float* gxy = gt_lm->frame_xy(static_cast<int>(i));
             uint8_t* gvis = gt_lm->frame_visibility(static_cast<int>(i));
-            if (!gt_cached) gt_lm->found[i] = Landmark(w, a, gt_frame, full, L, gxy, gvis) ? 1 : 0;
+            if (!gt_cached)
+              gt_lm->found[i] = Landmark(w, a, gt_frame, full, L, gxy, gvis, gt_track) ? 1 : 0;
             if (score_pred) {
-              const bool found = Landmark(w, a, pred_frame, full, L, pxy.data(), pvis.data());
+              const bool found =
+                  Landmark(w, a, pred_frame, full, L, pxy.data(), pvis.data(), pred_track);
               t0 = Clock::now();
               FrameRecord& r = out.records[i];
               LandmarkFrame g{gxy, gvis, gt_lm->found[i] != 0};
@@ -514,15 +559,15 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
             }
             done.fetch_add(1);
           }
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(error_mutex);
-          if (error_frame < 0 || t < error_frame) {
-            error_frame = t;
-            error = std::current_exception();
-          }
-          failed = true;
-          return;
         }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error_frame < 0 || t < error_frame) {
+          error_frame = t;
+          error = std::current_exception();
+        }
+        failed = true;
+        return;
       }
     }
   };
@@ -547,20 +592,24 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
   out.dynamics = UpperFaceDynamics(a.geometry.upper_face);
-  double traced = 0;
+  double traced = 0, tracked = 0;
   for (int i = 0; i < workers; ++i) {
     const Worker* w = pool[i].get();
     if (score_pred) out.dynamics.Merge(w->dynamics);
     out.timings.decode_ms += w->time.decode_ms / n;
     out.timings.render_ms += w->time.render_ms / n;
+    out.timings.refit_ms += w->time.refit_ms / n;
     out.timings.detect_ms += w->time.detect_ms / n;
     out.timings.metrics_ms += w->time.metrics_ms / n;
-    traced += w->traced_blocks;
+    traced += w->traced_pixels;
+    tracked += static_cast<double>(w->tracked_frames);
   }
   const long landmarked = (score_pred ? n : 0) + (gt_cached ? 0 : n);
-  if (a.method.image && landmarked > 0)
+  if (a.method.image && landmarked > 0) {
     out.timings.traced_fraction = traced / (static_cast<double>(landmarked) *
-                                            static_cast<double>(pool[0]->pixels->blocks_total()));
+                                            static_cast<double>(pool[0]->pixels->pixels_total()));
+    out.timings.tracked_fraction = tracked / static_cast<double>(landmarked);
+  }
   return out;
 }
 
@@ -581,6 +630,9 @@ std::string ScoreValidate(const ScoreJobOptions& o, bool need_pred) {
     return "--closure-threshold = " + std::to_string(o.closure_threshold_px) + ": must be > 0";
   if (o.render.threads < 0)
     return "--threads = " + std::to_string(o.render.threads) + ": must be >= 0";
+  if (o.track_interval < 1 || o.track_interval > kMaxTrackInterval)
+    return "--track-interval = " + std::to_string(o.track_interval) + ": must be in [1, " +
+           std::to_string(kMaxTrackInterval) + "] (1 = every frame from scratch)";
   if (std::string p = o.refine_options.Validate(); !p.empty()) return p;
   if (std::string p = o.summary.Validate(); !p.empty()) return p;
   RenderOptions r = o.render;
@@ -622,6 +674,7 @@ std::vector<std::pair<std::string, std::string>> SessionFields(const ScoreJobOpt
           {"--vertex-sets", o.vertex_sets},
           {"--detector", o.detector},
           {"--landmark-model", o.landmark_model},
+          {"--track-interval", std::to_string(o.track_interval)},
           {"--refine", o.refine ? "on" : "off"},
           {"refine huber", num(f.huber_px)},
           {"refine prior weight", num(f.prior_weight)},

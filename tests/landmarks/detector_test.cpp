@@ -2,6 +2,7 @@
 #include "landmarks/detector.h"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -209,6 +210,54 @@ TEST(LandmarkDetectorTest, RejectsMissingAndForeignModels) {
     EXPECT_EQ(e.kind(), Error::Kind::kInput);
     EXPECT_NE(std::string(e.what()).find("junk.dat"), std::string::npos) << e.what();
   }
+}
+
+// Tracking (issue 14): an empty state is a Detect from scratch; a state
+// from the previous frame fits the face model once in place; a state the
+// face has moved away from is detected from scratch again.
+TEST(LandmarkDetectorTest, TrackFitsInPlaceAndFindsAMovedFaceFromScratch) {
+  const Renders r = RenderBuiltin("kenji", 2);
+  DetectorOptions d;
+  d.model = std::string(AE_ASSET_DIR) + "/landmarks/kazemi100.dat";
+  LandmarkDetector det(d);
+  const size_t n = 2 * static_cast<size_t>(det.points());
+  std::vector<float> a(n), b(n), c(n);
+  auto same = [](const std::vector<float>& x, const std::vector<float>& y) {
+    return std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+  };
+  FullImageSource first(r.images[0]), second(r.images[1]);
+  ASSERT_TRUE(det.Detect(first, a.data()));
+  TrackState state;
+  ASSERT_TRUE(det.Track(first, &state, b.data()));
+  EXPECT_FALSE(det.last_tracked());
+  EXPECT_TRUE(same(a, b));
+  EXPECT_EQ(state.face_xy, b);  // no part models: the face model's points
+
+  ASSERT_TRUE(det.Detect(second, a.data()));
+  const TrackState previous = state;
+  ASSERT_TRUE(det.Track(second, &state, b.data()));
+  EXPECT_TRUE(det.last_tracked());
+  double sq = 0;
+  for (size_t i = 0; i < n; ++i) sq += (a[i] - b[i]) * (a[i] - b[i]);
+  EXPECT_LT(std::sqrt(sq / (n / 2)), 2.0) << "tracked and from-scratch fits agree";
+  for (size_t i = 0; i < n; ++i) EXPECT_TRUE(std::isfinite(b[i]));
+
+  // The face 150 px to the right of where the state says: not kept.
+  TrackState moved = previous;
+  for (size_t i = 0; i < n; i += 2) moved.face_xy[i] += 150.0f;
+  ASSERT_TRUE(det.Track(second, &moved, c.data()));
+  EXPECT_FALSE(det.last_tracked());
+  EXPECT_TRUE(same(a, c));
+
+  // No face found from scratch: the state is emptied.
+  const Image black = Black();
+  FullImageSource black_source(black);
+  TrackState lost;
+  EXPECT_FALSE(det.Track(black_source, &lost, c.data()));
+  EXPECT_TRUE(lost.face_xy.empty());
+
+  d.track_tolerance = 0.0f;
+  EXPECT_NE(d.Validate().find("track_tolerance"), std::string::npos);
 }
 
 }  // namespace

@@ -127,7 +127,8 @@ TEST(LandmarksJobTest, TrainThenDetectOnImagesThenBench) {
   EXPECT_EQ(res.found, 1);
   LandmarksInfo info;
   const Landmarks lm = ReadLandmarks(dir + "/LMK", &info);
-  EXPECT_EQ(info.detector, "haar+kazemi+parts+ceres");  // the mouth part model is trained too
+  // The mouth part model is trained too; images are a sequence, tracked.
+  EXPECT_EQ(info.detector, "haar+kazemi+parts+ceres+track16");
   EXPECT_EQ(info.model_hash.substr(0, 16), tr.model_hash);
   EXPECT_EQ(tr.part_model_paths.size(), 1u);
   EXPECT_EQ(lm.found[0], 0);  // the black frame: missing, not filled

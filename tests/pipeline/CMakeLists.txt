@@ -34,6 +34,9 @@ add_dependencies(score_items_test avatars demo_sequences landmark_model)
 # On-demand pixels: the detector's landmarks equal the full render's, bit for bit.
 ae_add_test(NAME on_demand_test SOURCES on_demand_test.cpp LIBS ae_pipeline)
 add_dependencies(on_demand_test avatars demo_sequences landmark_model)
+ae_add_test(NAME tracking_test SOURCES tracking_test.cpp LIBS ae_pipeline
+  SLOW_CASES "Tracking.KeepsTheDetectorsAccuracyOnRealAndRandomMotion")
+add_dependencies(tracking_test avatars demo_sequences landmark_model)
 
 # `landmark-crops`: the CNN stages' training patches on a few renders.
 ae_add_test(NAME landmark_crops_test SOURCES landmark_crops_test.cpp LIBS ae_pipeline)

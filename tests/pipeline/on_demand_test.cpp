@@ -1,7 +1,8 @@
 // The scoring path's on-demand pixels (issue 14): the image detector's
-// landmarks from pixels traced as it reads them are bit-identical to the
-// same detector on the full render, at 1 and 4 spp, on GT frames and on
-// noisy predictions, while far fewer pixels are traced.
+// landmarks from pixels traced as it reads them (blocks and single pixels)
+// are bit-identical to the same detector on the full render, at 1 and 4
+// spp, on GT frames and on noisy predictions, found from scratch and
+// tracked, while far fewer pixels are traced.
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -68,14 +69,63 @@ TEST_P(OnDemandTest, LandmarksAreBitIdenticalToTheFullRender) {
     found += fa;
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << "frame " << t;
     EXPECT_EQ(va, vb) << "frame " << t;
-    traced += static_cast<double>(pixels.blocks_traced()) / pixels.blocks_total();
+    traced += static_cast<double>(pixels.pixels_traced()) / pixels.pixels_total();
   }
   EXPECT_EQ(found, frames);
-  // The face pass alone reads a quarter of the blocks; the fits add the face.
+  // The face pass alone reads a quarter of the pixels; the fits add the face.
   EXPECT_GT(traced / frames, 0.25);
   EXPECT_LT(traced / frames, 0.6);
-  std::printf("%s %s %d spp: %d frames, %.1f%% of the blocks traced\n", c.avatar, c.sequence, c.spp,
+  std::printf("%s %s %d spp: %d frames, %.1f%% of the pixels traced\n", c.avatar, c.sequence, c.spp,
               frames, 100 * traced / frames);
+}
+
+// Consecutive frames, tracked as `score` tracks them (keyframes at multiples
+// of 16): the same bytes as the same tracking on full renders, while a
+// tracked frame traces a fraction of what a found-from-scratch one does.
+TEST_P(OnDemandTest, TrackedLandmarksAreBitIdenticalToTheFullRender) {
+  const Case& c = GetParam();
+  const std::string path = ResolveAvatar(c.avatar);
+  Avatar avatar = LoadAvatar(path);
+  const LandmarkScheme scheme = ApplyAvatarLandmarks(path, {}, &avatar).scheme;
+  LandmarkMethod method = MakeLandmarkMethod("image", "", false, scheme, path);
+  RenderOptions ro;
+  ro.spp = c.spp;
+  ro.threads = 1;
+  ro.aovs = false;
+  Renderer full_renderer(avatar, ro), lazy_renderer(avatar, ro);
+  OnDemandPixels pixels(lazy_renderer);
+  FrameLandmarker full(method), lazy(method);
+  const Decoder decoder(avatar);
+  const NpyArray seq = ReadNpy(Demo(c.sequence));
+  const int L = scheme.size();
+  std::vector<float> a(2 * L), b(2 * L);
+  std::vector<uint8_t> va(L), vb(L);
+  TrackState full_track, lazy_track;
+  Image image;
+  Frame frame;
+  double traced_tracked = 0;
+  int tracked = 0;
+  for (size_t t = 604; t < 636; ++t) {
+    if (IsKeyframe(static_cast<long>(t), 16)) full_track.Reset(), lazy_track.Reset();
+    decoder.Decode(seq.data.data() + t * seq.cols(), seq.cols(), &frame);
+    full_renderer.Render(frame, &image);
+    const bool fa =
+        full.Run(avatar, frame, full_renderer, image, L, a.data(), va.data(), &full_track);
+    const bool fb = lazy.RunOnDemand(avatar, frame, pixels, L, b.data(), vb.data(), &lazy_track);
+    ASSERT_TRUE(fa && fb) << "frame " << t;
+    ASSERT_EQ(full.last_tracked(), lazy.last_tracked()) << "frame " << t;
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << "frame " << t;
+    ASSERT_EQ(full_track.face_xy, lazy_track.face_xy) << "frame " << t;
+    if (lazy.last_tracked()) {
+      ++tracked;
+      traced_tracked += static_cast<double>(pixels.pixels_traced()) / pixels.pixels_total();
+    }
+  }
+  // 32 frames, keyframes 608 and 624 and the untracked first frame 604.
+  EXPECT_GE(tracked, 27);
+  EXPECT_LT(traced_tracked / tracked, 0.1);
+  std::printf("%s %s %d spp: %d of 32 frames tracked, %.1f%% of the pixels traced on them\n",
+              c.avatar, c.sequence, c.spp, tracked, 100 * traced_tracked / tracked);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -5,6 +5,7 @@
 // stage; compare rows between commits on a quiet machine.
 //
 //   <build>/tests/pipeline/score_benchmark [frames (default 400)] [workers (default 2)]
+//                                          [track interval (default: score's)]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,12 +18,13 @@
 int main(int argc, char** argv) {
   const long frames = argc > 1 ? std::atol(argv[1]) : 400;
   const int workers = argc > 2 ? std::atoi(argv[2]) : 2;
+  const int track_interval = argc > 3 ? std::atoi(argv[3]) : ae::ScoreJobOptions{}.track_interval;
   const std::string demo = std::string(AE_ASSET_DIR) + "/demo/";
   const std::string cache = std::string(AE_TEST_TMP_DIR) + "/score_benchmark_cache";
   std::printf(
       "score throughput, GT cached: amara_descriptive frames 1000:%ld vs delay_80ms, "
-      "960x640, %d workers\n\n",
-      1000 + frames, workers);
+      "960x640, %d workers, track interval %d\n\n",
+      1000 + frames, workers, track_interval);
   try {
     // The reference first: a bare full-frame kernel on the same mesh and
     // frames (tests/pipeline/bare_kernel.h), in this run.
@@ -32,11 +34,11 @@ int main(int argc, char** argv) {
     const double bare_fps = bare.frames / bare.seconds;
     std::printf(
         "| detector | pixels | spp | frames | seconds | frames/s | x bare kernel | traced | "
-        "decode ms | render ms | landmarks ms | metrics ms |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "tracked | decode ms | render ms | landmarks ms | metrics ms |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::printf(
         "| bare kernel | every pixel, shading \\|N.D\\| | 1 | %ld | %.2f | %.1f | 1.00 | "
-        "100.0%% | - | %.2f (refit %.2f) | - | - |\n",
+        "100.0%% | - | - | %.2f (refit %.2f) | - | - |\n",
         bare.frames, bare.seconds, bare_fps, bare.refit_ms + bare.trace_ms, bare.refit_ms);
     std::fflush(stdout);
     struct Row {
@@ -55,6 +57,7 @@ int main(int argc, char** argv) {
       o.full_frames = row.full;
       o.render.spp = row.spp;
       o.render.threads = workers;
+      o.track_interval = track_interval;
       o.cache_dir = cache;
       o.summary.bootstrap.resamples = 0;
       bool cached = false;
@@ -67,13 +70,16 @@ int main(int argc, char** argv) {
       const bool image = std::string(row.detector) == "image";
       const double fps = r.frames / r.seconds;
       std::printf(
-          "| %s | %s | %d | %ld | %.2f | %.1f | %.2f | %.1f%% | %.2f | %.2f | %.2f | %.2f |\n",
+          "| %s | %s | %d | %ld | %.2f | %.1f | %.2f | %.1f%% | %.1f%% | %.2f | %.2f (refit %.2f) "
+          "| "
+          "%.2f | %.2f |\n",
           row.detector,
           !image     ? "-"
           : row.full ? "full frames"
                      : "on demand",
-          row.spp, r.frames, wall, fps, fps / bare_fps, 100 * t.traced_fraction, t.decode_ms,
-          t.render_ms, t.detect_ms, t.metrics_ms);
+          row.spp, r.frames, wall, fps, fps / bare_fps, 100 * t.traced_fraction,
+          100 * t.tracked_fraction, t.decode_ms, t.render_ms, t.refit_ms, t.detect_ms,
+          t.metrics_ms);
       std::fflush(stdout);
     }
   } catch (const ae::Error& e) {
@@ -84,7 +90,8 @@ int main(int argc, char** argv) {
       "\nframes/s = frames / frame-loop wall time (setup and loading excluded; the "
       "seconds column includes them). Stage times are ms per frame and worker; render = BVH "
       "refit + tracing (on demand: of the blocks the detector read; traced = their share of the "
-      "frame's pixels; oracle: the refit of the triangles that can move, "
+      "frame's pixels; tracked = the share of frames tracked from the previous one, "
+      "score --track-interval; oracle: the refit of the triangles that can move, "
       "render/visibility_scene.h), "
       "landmarks = the detector without the tracing (oracle: projection and occlusion rays).\n");
   return 0;
