@@ -23,8 +23,9 @@ class OnDemandPixels final : public PixelSource {
   // A request's block with at least this many untraced pixels in it is
   // traced whole; its other untraced pixels are traced one by one. A block is
   // one coherent 16-ray packet per sample, a single pixel 1/16 of an
-  // incoherent one; 6 traced the demo's scoring frames fastest (1 spp,
-  // tests/pipeline/score_benchmark).
+  // incoherent one. Requests of single pixels (tree samples) rarely put
+  // more than 2 in one block, so 3 to 17 all trace the demo's scoring frames
+  // alike (score_benchmark: 103.5, 108.5, 106.5 frames/s at 3, 10, 17).
   static constexpr int kWholeBlockPixels = 6;
 
   explicit OnDemandPixels(Renderer& renderer);
