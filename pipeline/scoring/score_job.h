@@ -101,9 +101,10 @@ struct ScoreTimings {
   double detect_ms = 0;   // landmark detection/projection (+ refinement)
   double metrics_ms = 0;  // per-frame records
   // Image detector: the share of the frame's pixels traced (1 with
-  // full_frames; 0 for the oracle), over every landmarked frame.
+  // full_frames; 0 for the oracle), over every frame it ran on (a range's
+  // warm-up frames included).
   double traced_fraction = 0;
-  // Image detector: the share of landmarked frames whose tracked fit was
+  // Image detector: the share of the frames it ran on whose tracked fit was
   // kept (0 without tracking; keyframes and lost faces are not).
   double tracked_fraction = 0;
 };

@@ -286,6 +286,7 @@ struct Worker {
   ScoreTimings time;         // sums, ms
   double traced_pixels = 0;  // pixels the image detector had traced, summed over frames
   long tracked_frames = 0;   // frames whose tracked fit was kept
+  long detected_frames = 0;  // frames the image detector ran on (warm-up included)
   TrackState gt_track, pred_track;
 };
 
@@ -437,6 +438,7 @@ bool Landmark(Worker& w, const AvatarSetup& a, const Frame& frame, bool full, in
   w.time.refit_ms += w.renderer->last_timings().bvh_update_ms;
   w.time.detect_ms += all_ms - render_ms;
   if (w.landmarker.last_tracked()) ++w.tracked_frames;
+  ++w.detected_frames;
   return found;
 }
 
@@ -474,6 +476,7 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
     pool[i]->time = {};
     pool[i]->traced_pixels = 0;
     pool[i]->tracked_frames = 0;
+    pool[i]->detected_frames = 0;
   }
 
   // Chunks of frames, cut at multiples of the chunk size counted from frame
@@ -592,7 +595,7 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
   out.dynamics = UpperFaceDynamics(a.geometry.upper_face);
-  double traced = 0, tracked = 0;
+  double traced = 0, tracked = 0, detected = 0;
   for (int i = 0; i < workers; ++i) {
     const Worker* w = pool[i].get();
     if (score_pred) out.dynamics.Merge(w->dynamics);
@@ -603,12 +606,12 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
     out.timings.metrics_ms += w->time.metrics_ms / n;
     traced += w->traced_pixels;
     tracked += static_cast<double>(w->tracked_frames);
+    detected += static_cast<double>(w->detected_frames);
   }
-  const long landmarked = (score_pred ? n : 0) + (gt_cached ? 0 : n);
-  if (a.method.image && landmarked > 0) {
-    out.timings.traced_fraction = traced / (static_cast<double>(landmarked) *
-                                            static_cast<double>(pool[0]->pixels->pixels_total()));
-    out.timings.tracked_fraction = tracked / static_cast<double>(landmarked);
+  if (a.method.image && detected > 0) {
+    out.timings.traced_fraction =
+        traced / (detected * static_cast<double>(pool[0]->pixels->pixels_total()));
+    out.timings.tracked_fraction = tracked / detected;
   }
   return out;
 }
