@@ -110,6 +110,12 @@ std::string HashFile(const std::string& path) {
   return hex;
 }
 
+std::string TrackIntervalProblem(int interval) {
+  if (interval >= 1 && interval <= kMaxTrackInterval) return "";
+  return "--track-interval = " + std::to_string(interval) + ": must be in [1, " +
+         std::to_string(kMaxTrackInterval) + "] (1 = every frame from scratch)";
+}
+
 std::string FaceFinderOptions::Validate() const {
   if (downscale != 8 && downscale != 16)
     return "face.downscale = " + std::to_string(downscale) + ": must be 8 or 16";

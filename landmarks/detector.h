@@ -106,6 +106,8 @@ struct DetectorOptions {
 // The longest track the pipeline accepts (--track-interval): a range that
 // starts inside a track first landmarks at most this many frames minus one.
 constexpr int kMaxTrackInterval = 256;
+// "" when `interval` is a valid --track-interval, else the one-line error.
+std::string TrackIntervalProblem(int interval);
 
 // What one frame of a sequence hands the next when the detector tracks
 // (LandmarkDetector::Track). Empty: no face to track from.

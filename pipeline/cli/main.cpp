@@ -586,6 +586,11 @@ int main(int argc, char** argv) {
   video_cmd->add_option(
       "--landmark-model", video.landmark_model,
       "Image landmark model (default: NAME.kazemi.dat beside the avatar, else the installed one)");
+  video_cmd
+      ->add_option("--track-interval", video.track_interval,
+                   "Image detector: track each frame from the previous one, finding the face "
+                   "from scratch every K frames, as score does (1 = every frame from scratch)")
+      ->capture_default_str();
   video_cmd->add_flag("--refine", video_refine,
                       "Ceres shape-model refinement after the image detector");
   video_cmd->add_flag("--no-refine", video_no_refine, "No Ceres refinement (the default)");

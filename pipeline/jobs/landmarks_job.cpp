@@ -82,9 +82,7 @@ std::string LandmarksJobOptions::Validate() const {
     return "--coeffs, --set or --images: one of them is required";
   }
   if (coeffs.empty() && !frames.empty()) return "--frames: needs --coeffs";
-  if (track_interval < 1 || track_interval > kMaxTrackInterval)
-    return "--track-interval = " + std::to_string(track_interval) + ": must be in [1, " +
-           std::to_string(kMaxTrackInterval) + "] (1 = every frame from scratch)";
+  if (std::string p = TrackIntervalProblem(track_interval); !p.empty()) return p;
   if (std::string p = refine_options.Validate(); !p.empty()) return p;
   if (std::string p = face.Validate(); !p.empty()) return p;
   if (evaluator != "native" && evaluator != "opencv")

@@ -363,6 +363,8 @@ struct Worker {
   Frame frame;
   Image image;
   std::vector<float> weights;
+  std::vector<float> scratch_xy;  // a warm-up frame's landmarks (dropped)
+  std::vector<uint8_t> scratch_vis;
   // Non-const: the first worker takes over the method's loaded detector.
   explicit Worker(Setup& s)
       : decoder(s.avatar), renderer(s.avatar, s.render), landmarker(s.method) {}
@@ -539,6 +541,7 @@ Setup Load(const VideoJobOptions& o) {
   s.render.threads = 1;  // parallelism is over frames
   s.render.aovs = false;
   s.method = MakeLandmarkMethod(o.detector, o.landmark_model, o.refine, s.scheme, avatar_path);
+  SetTracking(o.track_interval, &s.method);
   if (!s.method.warning.empty()) s.warnings.push_back(s.method.warning);
   return s;
 }
@@ -557,25 +560,41 @@ Measures Measure(const Setup& s, const VideoJobOptions& o,
   m.lm.resize(count);
   for (Landmarks& lm : m.lm) lm.Resize(static_cast<int>(s.n), L);
   Progress progress("video: landmarks", s.n);
+  // Jobs of whole tracks (frames of one keyframe interval, counted from the
+  // sequence's frame 0, as score cuts them), each sequence tracked through
+  // its frames; the first track of a range that starts inside one is warmed
+  // up on its frames before the range (landmarked and dropped).
+  const int K = s.method.track_interval;
+  const long first = s.begin / K, jobs = (s.begin + s.n - 1) / K - first + 1;
   RunOrdered(
-      s.n, static_cast<int>(pool.size()), s.n,
-      [&](int w, long i, long) {
+      jobs, static_cast<int>(pool.size()), jobs,
+      [&](int w, long j, long) {
         Worker& k = *pool[w];
+        const bool tracking = K > 1 && k.landmarker.needs_pixels();
+        const long t0 = (first + j) * K, t1 = std::min(s.begin + s.n, t0 + K);
         for (int q = 0; q < count; ++q) {
-          k.Decode(s, q, s.begin + i);
-          if (k.landmarker.needs_pixels())
-            k.renderer.Render(k.frame, &k.image);
-          else
-            k.renderer.Update(k.frame);
-          Landmarks& lm = m.lm[q];
-          const int f = static_cast<int>(i);
-          lm.found[f] = k.landmarker.Run(s.avatar, k.frame, k.renderer, k.image, L, lm.frame_xy(f),
-                                         lm.frame_visibility(f))
-                            ? 1
-                            : 0;
+          TrackState track;
+          for (long t = t0; t < t1; ++t) {
+            if (t < s.begin && !tracking) continue;
+            k.Decode(s, q, t);
+            if (k.landmarker.needs_pixels())
+              k.renderer.Render(k.frame, &k.image);
+            else
+              k.renderer.Update(k.frame);
+            const bool warm_up = t < s.begin;
+            Landmarks& lm = m.lm[q];
+            const int f = warm_up ? 0 : static_cast<int>(t - s.begin);
+            std::vector<float>& xy = k.scratch_xy;
+            std::vector<uint8_t>& vis = k.scratch_vis;
+            xy.resize(2 * L), vis.resize(L);
+            const bool found = k.landmarker.Run(
+                s.avatar, k.frame, k.renderer, k.image, L, warm_up ? xy.data() : lm.frame_xy(f),
+                warm_up ? vis.data() : lm.frame_visibility(f), tracking ? &track : nullptr);
+            if (!warm_up) lm.found[f] = found ? 1 : 0;
+          }
         }
       },
-      [&](long i, long) { progress.Update(i + 1); });
+      [&](long j, long) { progress.Update(std::min(s.n, (first + j + 1) * K - s.begin)); });
   progress.Finish();
 
   m.lip_gap.assign(count, std::vector<float>(s.n));
@@ -693,6 +712,7 @@ std::string VideoJobOptions::Validate() const {
     return "--label: " + std::to_string(labels.size()) + " labels for " +
            std::to_string(preds.size()) + " predictions: give one per --pred or none";
   if (out.empty()) return "--out: the output .mp4 is required";
+  if (std::string p = TrackIntervalProblem(track_interval); !p.empty()) return p;
   if (!(fps_in > 0 && std::isfinite(fps_in))) return "--fps-in = " + Num(fps_in) + ": must be > 0";
   if (!(gt_fps >= 0 && std::isfinite(gt_fps)))
     return "--gt-fps = " + Num(gt_fps) + ": must be > 0 (or 0 = --fps-in)";

@@ -80,7 +80,11 @@ struct VideoJobOptions {
   std::string detector = "oracle";  // "oracle" or "image"
   std::string landmark_model;       // image detector model; empty = the installed one
   bool refine = false;              // Ceres refinement (image detector)
-  bool overlay = true;              // draw the landmarks on the panels
+  // Image detector: each sequence's frames tracked from the previous one,
+  // from scratch at multiples of this, as `score` does (the landmarks and
+  // errors drawn are the ones it measures); 1 = every frame from scratch.
+  int track_interval = 16;
+  bool overlay = true;  // draw the landmarks on the panels
   double closure_threshold_px = 2.0;
   double window_seconds = 2.0;    // the strip shows +- this around the current frame
   int spp = 1;                    // samples per pixel: 1, 4 or 16

@@ -112,14 +112,20 @@ void DrawCell(AvatarKit& kit, const NpyArray& seq, const std::string& context, l
               int ch, int x, int y, cv::Mat* canvas) {
   const size_t d = seq.cols();
   Frame frame;
-  kit.decoder->Decode(seq.data.data() + t * d, d, &frame, context, t);
   Image image;
-  kit.renderer->Render(frame, &image);
   const int L = kit.scheme.size();
   std::vector<float> xy(2 * L);
   std::vector<uint8_t> vis(L);
-  const bool found =
-      kit.landmarker->Run(kit.avatar, frame, *kit.renderer, image, L, xy.data(), vis.data());
+  // A tracked detector landmarks the frames of t's track up to t, as score did.
+  const int K = kit.method->track_interval;
+  TrackState track;
+  bool found = false;
+  for (long u = K > 1 ? t - t % K : t; u <= t; ++u) {
+    kit.decoder->Decode(seq.data.data() + u * d, d, &frame, context, u);
+    kit.renderer->Render(frame, &image);
+    found = kit.landmarker->Run(kit.avatar, frame, *kit.renderer, image, L, xy.data(), vis.data(),
+                                K > 1 ? &track : nullptr);
+  }
   Image cell = ScaleLinear(image, cw, ch);
   if (found) {
     const float sx = static_cast<float>(cw) / image.width,
@@ -169,9 +175,10 @@ WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& o) {
   ro.threads = o.threads;
   ro.aovs = false;
   if (std::string p = ro.Validate(); !p.empty()) throw InputError(o.results + ": settings: " + p);
-  const bool refine =
-      r.settings.detector_id.size() >= 6 &&
-      r.settings.detector_id.compare(r.settings.detector_id.size() - 6, 6, "+ceres") == 0;
+  // The detector the results name: "+ceres" refinement, "+trackK" tracking
+  // (the frames drawn are landmarked as score landmarked them).
+  const bool refine = r.settings.detector_id.find("+ceres") != std::string::npos;
+  const int track_interval = TrackIntervalOf(r.settings.detector_id);
 
   // Load each avatar and each source sequence once, checking the hashes.
   std::map<std::string, std::unique_ptr<AvatarKit>> kits;
@@ -194,6 +201,7 @@ WorstFramesResult RunWorstFramesJob(const WorstFramesOptions& o) {
       kit->renderer = std::make_unique<Renderer>(kit->avatar, ro);
       kit->method = std::make_unique<LandmarkMethod>(
           MakeLandmarkMethod(r.settings.detector, "", refine, kit->scheme, path));
+      SetTracking(track_interval, kit->method.get());
       kit->landmarker = std::make_unique<FrameLandmarker>(*kit->method);
     }
     const std::string gt = LocateSource(src.gt, o.results);

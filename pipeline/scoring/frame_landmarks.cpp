@@ -62,13 +62,21 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
 }
 
 void SetTracking(int interval, LandmarkMethod* method) {
-  if (interval < 1)
-    throw UsageError("--track-interval = " + std::to_string(interval) +
-                     ": must be >= 1 (1 = every frame from scratch)");
+  if (std::string p = TrackIntervalProblem(interval); !p.empty()) throw UsageError(p);
   if (!method->image || interval == method->track_interval) return;
   if (method->track_interval > 1) throw InternalError("SetTracking: tracking set twice");
   method->track_interval = interval;
   if (interval > 1) method->id += "+track" + std::to_string(interval);
+}
+
+int TrackIntervalOf(const std::string& detector_id) {
+  const size_t p = detector_id.rfind("+track");
+  if (p == std::string::npos) return 1;
+  const std::string digits = detector_id.substr(p + 6);
+  if (digits.empty() || digits.size() > 4 ||
+      digits.find_first_not_of("0123456789") != std::string::npos)
+    throw InputError("detector id '" + detector_id + "': '+track' is not followed by an interval");
+  return std::stoi(digits);
 }
 
 FrameLandmarker::FrameLandmarker(LandmarkMethod& method)

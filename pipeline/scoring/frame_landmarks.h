@@ -65,6 +65,10 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
 // GT caches name it. Throws ae::Error(kUsage) for interval < 1.
 void SetTracking(int interval, LandmarkMethod* method);
 
+// The track interval a detector id names ("...+trackK" -> K; 1 without),
+// the inverse of SetTracking's naming, for readers of results.
+int TrackIntervalOf(const std::string& detector_id);
+
 // Whether frame `t` of a sequence starts a track: a multiple of `interval`.
 inline bool IsKeyframe(long t, int interval) { return interval <= 1 || t % interval == 0; }
 

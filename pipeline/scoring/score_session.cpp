@@ -633,9 +633,7 @@ std::string ScoreValidate(const ScoreJobOptions& o, bool need_pred) {
     return "--closure-threshold = " + std::to_string(o.closure_threshold_px) + ": must be > 0";
   if (o.render.threads < 0)
     return "--threads = " + std::to_string(o.render.threads) + ": must be >= 0";
-  if (o.track_interval < 1 || o.track_interval > kMaxTrackInterval)
-    return "--track-interval = " + std::to_string(o.track_interval) + ": must be in [1, " +
-           std::to_string(kMaxTrackInterval) + "] (1 = every frame from scratch)";
+  if (std::string p = TrackIntervalProblem(o.track_interval); !p.empty()) return p;
   if (std::string p = o.refine_options.Validate(); !p.empty()) return p;
   if (std::string p = o.summary.Validate(); !p.empty()) return p;
   RenderOptions r = o.render;

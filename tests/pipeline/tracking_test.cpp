@@ -80,6 +80,15 @@ TEST(Tracking, ResultsDoNotDependOnTheThreadCount) {
   test::ExpectSameFolder(dir + "/1", dir + "/3");
 }
 
+TEST(Tracking, TheDetectorIdNamesTheInterval) {
+  EXPECT_EQ(TrackIntervalOf("haar+kazemi+parts+cnn+track16"), 16);
+  EXPECT_EQ(TrackIntervalOf("haar+kazemi+parts+cnn+ceres+track8"), 8);
+  EXPECT_EQ(TrackIntervalOf("haar+kazemi+parts+cnn"), 1);
+  EXPECT_EQ(TrackIntervalOf("oracle"), 1);
+  EXPECT_THROW(TrackIntervalOf("haar+kazemi+track"), Error);
+  EXPECT_THROW(TrackIntervalOf("haar+kazemi+trackx"), Error);
+}
+
 TEST(Tracking, IntervalOneDetectsEveryFrameFromScratch) {
   const std::string dir = test::FreshTmpDir("tracking_off");
   ScoreJobOptions o = Options(dir + "/off");

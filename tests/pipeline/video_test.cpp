@@ -192,6 +192,63 @@ TEST(VideoTest, PlaysAndShowsTheRenders) {
       gt_psnr, pred_psnr, video_s, audio_s);
 }
 
+// With the image detector the video draws the landmarks `score` measures:
+// tracked the same way (from the previous frame, keyframes every 16 frames,
+// a warm-up for a range that starts inside a track), so its per-frame mouth
+// error is score's, value for value.
+TEST(VideoTest, ImageDetectorStripIsScoresPerFrameError) {
+  const std::string dir = test::FreshTmpDir("video_tracked");
+  VideoJobOptions o;
+  o.gt = Gt();
+  o.preds = {Pred()};
+  o.frames = "1003:1035";  // starts and ends inside tracks
+  o.detector = "image";
+  o.threads = 2;
+  o.out = dir + "/clip.mp4";
+  const VideoJobResult v = RunVideoJob(o);
+  ASSERT_EQ(v.strip_region, "mouth");
+  ASSERT_EQ(v.strip_rmse_px.size(), 1u);
+  ASSERT_EQ(v.strip_rmse_px[0].size(), 32u);
+
+  ScoreJobOptions so;
+  so.avatar = "amara";
+  so.gt = Gt();
+  so.pred = Pred();
+  so.frames = o.frames;
+  so.detector = "image";
+  so.use_cache = false;
+  so.render.threads = 2;
+  so.summary.bootstrap.resamples = 0;
+  so.out = dir + "/results";
+  const ScoreJobResult r = RunScoreJob(so);
+  ASSERT_EQ(r.results.sequences.size(), 1u);
+  const std::vector<FrameRecord>& frames = r.results.sequences[0].frames;
+  ASSERT_EQ(frames.size(), 32u);
+  int mouth = -1;
+  for (size_t k = 0; k < r.results.settings.summary.regions.size(); ++k)
+    if (r.results.settings.summary.regions[k] == "mouth") mouth = static_cast<int>(k);
+  ASSERT_GE(mouth, 0);
+  for (size_t t = 0; t < frames.size(); ++t) {
+    const FrameRecord& f = frames[t];
+    ASSERT_GT(f.count[mouth], 0);
+    const float expected = static_cast<float>(std::sqrt(f.sq_px2[mouth] / f.count[mouth]));
+    EXPECT_EQ(v.strip_rmse_px[0][t], expected) << "frame " << 1003 + t;
+  }
+  o.track_interval = 0;
+  EXPECT_THROW(RunVideoJob(o), Error);
+
+  // The gallery of tracked results draws its frames tracked too (a frame
+  // inside a track is landmarked after its track's earlier frames).
+  WorstFramesOptions w;
+  w.results = dir + "/results/results.json";
+  w.n = 2;
+  w.out = dir + "/worst.png";
+  const WorstFramesResult g = RunWorstFramesJob(w);
+  ASSERT_EQ(g.frames.size(), 2u);
+  for (const WorstFrame& f : g.frames) EXPECT_TRUE(f.frame >= 1003 && f.frame < 1035) << f.frame;
+  EXPECT_TRUE(fs::exists(w.out));
+}
+
 TEST(VideoTest, CliWritesAVideoWithoutAudio) {
   const std::string dir = test::FreshTmpDir("video_cli");
   const std::string out = dir + "/sub/v.mp4";
