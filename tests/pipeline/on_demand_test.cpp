@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cstring>
 #include <ostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -126,6 +127,59 @@ TEST_P(OnDemandTest, TrackedLandmarksAreBitIdenticalToTheFullRender) {
   EXPECT_LT(traced_tracked / tracked, 0.1);
   std::printf("%s %s %d spp: %d of 32 frames tracked, %.1f%% of the pixels traced on them\n",
               c.avatar, c.sequence, c.spp, tracked, 100 * traced_tracked / tracked);
+}
+
+// The source itself: after requests of single pixels, small rectangles and
+// patches in any mix (traced as single pixels, or as whole blocks when a
+// request reads several of a block's pixels), every requested pixel is the
+// full render's, and nothing is traced twice into a stale value.
+TEST(OnDemandPixels, EveryRequestedPixelIsTheFullRendersPixel) {
+  const std::string path = ResolveAvatar("lukas");
+  Avatar avatar = LoadAvatar(path);
+  ApplyAvatarLandmarks(path, {}, &avatar);
+  const Decoder decoder(avatar);
+  const NpyArray seq = ReadNpy(Demo("gt/lukas_conversation.npy"));
+  for (int spp : {1, 4}) {
+    RenderOptions ro;
+    ro.spp = spp;
+    ro.threads = 1;
+    ro.aovs = false;
+    Renderer full_renderer(avatar, ro), lazy_renderer(avatar, ro);
+    OnDemandPixels pixels(lazy_renderer);
+    std::mt19937 rng(11);
+    Image image;
+    Frame frame;
+    for (size_t t : {700, 701, 900}) {
+      decoder.Decode(seq.data.data() + t * seq.cols(), seq.cols(), &frame);
+      full_renderer.Render(frame, &image);
+      pixels.Begin(frame);
+      std::vector<PixelRect> asked;
+      for (int request = 0; request < 12; ++request) {
+        std::vector<PixelRect> rects;
+        std::uniform_int_distribution<int> kind(0, 9), x(300, 660), y(150, 560), side(2, 40);
+        for (int r = 0; r < 300; ++r) {
+          const int k = kind(rng), x0 = x(rng), y0 = y(rng);
+          const int s = k < 7 ? 1 : k < 9 ? 2 : side(rng);  // mostly single pixels
+          rects.push_back({x0, y0, x0 + s, y0 + s});
+        }
+        // A cluster: several pixels of a few blocks in one request.
+        for (int r = 0; r < 40; ++r)
+          rects.push_back({480 + r % 8, 320 + r / 8, 481 + r % 8, 321 + r / 8});
+        pixels.Need(rects.data(), rects.size());
+        asked.insert(asked.end(), rects.begin(), rects.end());
+      }
+      size_t differing = 0, checked = 0;
+      const Image& lazy = pixels.image();
+      for (const PixelRect& r : asked)
+        for (int py = r.y0; py < r.y1; ++py)
+          for (int px = r.x0; px < r.x1; ++px, ++checked) {
+            const size_t i = 3 * (static_cast<size_t>(py) * image.width + px);
+            differing += std::memcmp(&lazy.rgb[i], &image.rgb[i], 3 * sizeof(float)) != 0;
+          }
+      EXPECT_EQ(differing, 0u) << spp << " spp, frame " << t << ", of " << checked;
+      EXPECT_LT(pixels.pixels_traced(), pixels.pixels_total() / 2);
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
