@@ -528,6 +528,48 @@ AE_KERNEL_INLINE void StreamCopy(void* dst, const void* src, size_t bytes) {
 constexpr int kLaneX[kLanes] = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
 constexpr int kLaneY[kLanes] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
 
+// Primary rays: the arithmetic of CameraModel::Ray, lane by lane. Both the
+// block kernel and the pixel kernel set their lanes with it, so a pixel's
+// sample gets the same ray bits whichever packet carries it.
+struct PrimaryRays {
+  explicit PrimaryRays(const CameraModel& cam)
+      : org(cam.position()),
+        fwd(cam.forward()),
+        d00(cam.ray_d0()),
+        ddx(cam.ray_dpx()),
+        ddy(cam.ray_dpy()),
+        znear(cam.znear()),
+        zfar(cam.zfar()) {}
+  // Lane i through image point (px, py); returns the cosine to the view axis
+  // (> 0 in the field of view).
+  AE_KERNEL_INLINE float Set(RTCRayHit16& rh, int i, float px, float py) const {
+    const float dx = (d00.x + px * ddx.x) + py * ddy.x;
+    const float dy = (d00.y + px * ddx.y) + py * ddy.y;
+    const float dz = (d00.z + px * ddx.z) + py * ddy.z;
+    const float inv = 1.0f / std::sqrt((dx * dx + dy * dy) + dz * dz);
+    const float ux = dx * inv, uy = dy * inv, uz = dz * inv;
+    const float cs = (ux * fwd.x + uy * fwd.y) + uz * fwd.z;
+    rh.ray.org_x[i] = org.x;
+    rh.ray.org_y[i] = org.y;
+    rh.ray.org_z[i] = org.z;
+    rh.ray.dir_x[i] = ux;
+    rh.ray.dir_y[i] = uy;
+    rh.ray.dir_z[i] = uz;
+    rh.ray.tnear[i] = znear / cs;  // clip planes are along the view axis
+    const float tfar = zfar / cs;
+    rh.ray.tfar[i] = zfar > 0.0f ? tfar : std::numeric_limits<float>::infinity();
+    rh.ray.time[i] = 0.0f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = static_cast<unsigned>(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    return cs;
+  }
+  glm::vec3 org, fwd, d00, ddx, ddy;
+  float znear, zfar;
+};
+
 // kStream: the tile's rows go to the image with non-temporal stores (whole
 // frames); else with plain copies (single blocks on demand, where partial
 // write-combining lines would stall).
@@ -537,13 +579,7 @@ AE_KERNEL_INLINE void RenderTileBody(const ShadeContext& ctx, int x_begin, int y
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  const CameraModel& cam = *ctx.camera;
-  const glm::vec3 org = cam.position();
-  const glm::vec3 fwd = cam.forward();
-  const glm::vec3 d00 = cam.ray_d0();
-  const glm::vec3 ddx = cam.ray_dpx(), ddy = cam.ray_dpy();
-  const float znear = cam.znear();
-  const float zfar = cam.zfar();
+  const PrimaryRays rays(*ctx.camera);
   const float inf = std::numeric_limits<float>::infinity();
   const float inv_spp = 1.0f / static_cast<float>(ctx.spp);
   alignas(64) RTCRayHit16 rh;
@@ -567,35 +603,11 @@ AE_KERNEL_INLINE void RenderTileBody(const ShadeContext& ctx, int x_begin, int y
     for (int bx = x_begin; bx < x_end; bx += kBlock) {
       for (int s = 0; s < ctx.spp; ++s) {
         const SampleOffset off = ctx.pattern[s];
-        // Primary rays: the arithmetic of CameraModel::Ray, lane by lane.
 #pragma omp simd
         for (int i = 0; i < kLanes; ++i) {
           const int x = bx + kLaneX[i], y = by + kLaneY[i];
           valid[i] = -static_cast<int>((x < ctx.width) & (y < ctx.height));
-          const float px = static_cast<float>(x) + off.x;
-          const float py = static_cast<float>(y) + off.y;
-          const float dx = (d00.x + px * ddx.x) + py * ddy.x;
-          const float dy = (d00.y + px * ddx.y) + py * ddy.y;
-          const float dz = (d00.z + px * ddx.z) + py * ddy.z;
-          const float inv = 1.0f / std::sqrt((dx * dx + dy * dy) + dz * dz);
-          const float ux = dx * inv, uy = dy * inv, uz = dz * inv;
-          const float cs = (ux * fwd.x + uy * fwd.y) + uz * fwd.z;  // > 0 in the field of view
-          cosine[i] = cs;
-          rh.ray.org_x[i] = org.x;
-          rh.ray.org_y[i] = org.y;
-          rh.ray.org_z[i] = org.z;
-          rh.ray.dir_x[i] = ux;
-          rh.ray.dir_y[i] = uy;
-          rh.ray.dir_z[i] = uz;
-          rh.ray.tnear[i] = znear / cs;  // clip planes are along the view axis
-          const float tfar = zfar / cs;
-          rh.ray.tfar[i] = zfar > 0.0f ? tfar : inf;
-          rh.ray.time[i] = 0.0f;
-          rh.ray.mask[i] = 0xFFFFFFFFu;
-          rh.ray.id[i] = static_cast<unsigned>(i);
-          rh.ray.flags[i] = 0;
-          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+          cosine[i] = rays.Set(rh, i, static_cast<float>(x) + off.x, static_cast<float>(y) + off.y);
         }
         rtcIntersect16(valid, ctx.scene, &ictx, &rh);
         ShadePacket(ctx, &ictx, rh, valid, &surface, ctx.spp == 1 ? sum : color);
@@ -693,14 +705,7 @@ AE_KERNEL_INLINE void RenderPixelsBody(const ShadeContext& ctx, const uint32_t* 
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  const CameraModel& cam = *ctx.camera;
-  const glm::vec3 org = cam.position();
-  const glm::vec3 fwd = cam.forward();
-  const glm::vec3 d00 = cam.ray_d0();
-  const glm::vec3 ddx = cam.ray_dpx(), ddy = cam.ray_dpy();
-  const float znear = cam.znear();
-  const float zfar = cam.zfar();
-  const float inf = std::numeric_limits<float>::infinity();
+  const PrimaryRays rays(*ctx.camera);
   const int spp = ctx.spp;
   const float inv_spp = 1.0f / static_cast<float>(spp);
   const int per_packet = kLanes / spp;
@@ -723,33 +728,11 @@ AE_KERNEL_INLINE void RenderPixelsBody(const ShadeContext& ctx, const uint32_t* 
       off_x[i] = off.x;
       off_y[i] = off.y;
     }
-    // Primary rays: RenderTileBody's lane arithmetic (CameraModel::Ray).
 #pragma omp simd
     for (int i = 0; i < kLanes; ++i) {
       valid[i] = -lane_used[i];
-      const float px = static_cast<float>(lane_x[i]) + off_x[i];
-      const float py = static_cast<float>(lane_y[i]) + off_y[i];
-      const float dx = (d00.x + px * ddx.x) + py * ddy.x;
-      const float dy = (d00.y + px * ddx.y) + py * ddy.y;
-      const float dz = (d00.z + px * ddx.z) + py * ddy.z;
-      const float inv = 1.0f / std::sqrt((dx * dx + dy * dy) + dz * dz);
-      const float ux = dx * inv, uy = dy * inv, uz = dz * inv;
-      const float cs = (ux * fwd.x + uy * fwd.y) + uz * fwd.z;
-      rh.ray.org_x[i] = org.x;
-      rh.ray.org_y[i] = org.y;
-      rh.ray.org_z[i] = org.z;
-      rh.ray.dir_x[i] = ux;
-      rh.ray.dir_y[i] = uy;
-      rh.ray.dir_z[i] = uz;
-      rh.ray.tnear[i] = znear / cs;
-      const float tfar = zfar / cs;
-      rh.ray.tfar[i] = zfar > 0.0f ? tfar : inf;
-      rh.ray.time[i] = 0.0f;
-      rh.ray.mask[i] = 0xFFFFFFFFu;
-      rh.ray.id[i] = static_cast<unsigned>(i);
-      rh.ray.flags[i] = 0;
-      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+      rays.Set(rh, i, static_cast<float>(lane_x[i]) + off_x[i],
+               static_cast<float>(lane_y[i]) + off_y[i]);
     }
     rtcIntersect16(valid, ctx.scene, &ictx, &rh);
     ShadePacket(ctx, &ictx, rh, valid, &surface, color);
