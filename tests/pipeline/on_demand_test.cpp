@@ -10,6 +10,7 @@
 #include <ostream>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "assets/builtin.h"
@@ -38,39 +39,80 @@ void PrintTo(const Case& c, std::ostream* os) {
 
 class OnDemandTest : public ::testing::TestWithParam<Case> {};
 
-TEST_P(OnDemandTest, LandmarksAreBitIdenticalToTheFullRender) {
-  const Case& c = GetParam();
-  const std::string path = ResolveAvatar(c.avatar);
-  Avatar avatar = LoadAvatar(path);
-  const LandmarkScheme scheme = ApplyAvatarLandmarks(path, {}, &avatar).scheme;
-  LandmarkMethod method = MakeLandmarkMethod("image", "", false, scheme, path);
-  RenderOptions ro;
-  ro.spp = c.spp;
-  ro.threads = 1;
-  ro.aovs = false;
-  Renderer full_renderer(avatar, ro), lazy_renderer(avatar, ro);
-  OnDemandPixels pixels(lazy_renderer);
-  FrameLandmarker full(method), lazy(method);
-  const Decoder decoder(avatar);
-  const NpyArray seq = ReadNpy(Demo(c.sequence));
-  const int L = scheme.size();
-  std::vector<float> a(2 * L), b(2 * L);
-  std::vector<uint8_t> va(L), vb(L);
+// One case's avatar, detector and two renderers: `full` landmarks full
+// renders, `lazy` the on-demand pixels; Step(t) runs both on frame t.
+struct Rig {
+  explicit Rig(const Case& c)
+      : path(ResolveAvatar(c.avatar)),
+        avatar(LoadAvatar(path)),
+        scheme(ApplyAvatarLandmarks(path, {}, &avatar).scheme),
+        method(MakeLandmarkMethod("image", "", false, scheme, path)),
+        ro(Options(c.spp)),
+        full_renderer(avatar, ro),
+        lazy_renderer(avatar, ro),
+        pixels(lazy_renderer),
+        full(method),
+        lazy(method),
+        decoder(avatar),
+        seq(ReadNpy(Demo(c.sequence))),
+        L(scheme.size()),
+        a(2 * L),
+        b(2 * L),
+        va(L),
+        vb(L) {}
+  static RenderOptions Options(int spp) {
+    RenderOptions ro;
+    ro.spp = spp;
+    ro.threads = 1;
+    ro.aovs = false;
+    return ro;
+  }
+  // Frame t through both paths (tracked with the two states when given);
+  // the found flags of the full and the lazy path.
+  std::pair<bool, bool> Step(size_t t, TrackState* full_track = nullptr,
+                             TrackState* lazy_track = nullptr) {
+    decoder.Decode(seq.data.data() + t * seq.cols(), seq.cols(), &frame);
+    full_renderer.Render(frame, &image);
+    const bool fa =
+        full.Run(avatar, frame, full_renderer, image, L, a.data(), va.data(), full_track);
+    const bool fb = lazy.RunOnDemand(avatar, frame, pixels, L, b.data(), vb.data(), lazy_track);
+    return {fa, fb};
+  }
+  bool SamePoints() const { return std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0; }
+  double Traced() const {
+    return static_cast<double>(pixels.pixels_traced()) / pixels.pixels_total();
+  }
+
+  const std::string path;
+  Avatar avatar;
+  const LandmarkScheme scheme;
+  LandmarkMethod method;
+  const RenderOptions ro;
+  Renderer full_renderer, lazy_renderer;
+  OnDemandPixels pixels;
+  FrameLandmarker full, lazy;
+  const Decoder decoder;
+  const NpyArray seq;
+  const int L;
+  std::vector<float> a, b;
+  std::vector<uint8_t> va, vb;
   Image image;
   Frame frame;
+};
+
+TEST_P(OnDemandTest, LandmarksAreBitIdenticalToTheFullRender) {
+  const Case& c = GetParam();
+  Rig r(c);
   double traced = 0;
   int frames = 0, found = 0;
   // Every 15th frame of a 1.5 s window: lips open, closed and in between.
   for (size_t t = 600; t < 750; t += 15, ++frames) {
-    decoder.Decode(seq.data.data() + t * seq.cols(), seq.cols(), &frame);
-    full_renderer.Render(frame, &image);
-    const bool fa = full.Run(avatar, frame, full_renderer, image, L, a.data(), va.data());
-    const bool fb = lazy.RunOnDemand(avatar, frame, pixels, L, b.data(), vb.data());
+    const auto [fa, fb] = r.Step(t);
     ASSERT_EQ(fa, fb) << "frame " << t;
     found += fa;
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << "frame " << t;
-    EXPECT_EQ(va, vb) << "frame " << t;
-    traced += static_cast<double>(pixels.pixels_traced()) / pixels.pixels_total();
+    EXPECT_TRUE(r.SamePoints()) << "frame " << t;
+    EXPECT_EQ(r.va, r.vb) << "frame " << t;
+    traced += r.Traced();
   }
   EXPECT_EQ(found, frames);
   // The face pass alone reads a quarter of the pixels; the fits add the face.
@@ -85,41 +127,20 @@ TEST_P(OnDemandTest, LandmarksAreBitIdenticalToTheFullRender) {
 // tracked frame traces a fraction of what a found-from-scratch one does.
 TEST_P(OnDemandTest, TrackedLandmarksAreBitIdenticalToTheFullRender) {
   const Case& c = GetParam();
-  const std::string path = ResolveAvatar(c.avatar);
-  Avatar avatar = LoadAvatar(path);
-  const LandmarkScheme scheme = ApplyAvatarLandmarks(path, {}, &avatar).scheme;
-  LandmarkMethod method = MakeLandmarkMethod("image", "", false, scheme, path);
-  RenderOptions ro;
-  ro.spp = c.spp;
-  ro.threads = 1;
-  ro.aovs = false;
-  Renderer full_renderer(avatar, ro), lazy_renderer(avatar, ro);
-  OnDemandPixels pixels(lazy_renderer);
-  FrameLandmarker full(method), lazy(method);
-  const Decoder decoder(avatar);
-  const NpyArray seq = ReadNpy(Demo(c.sequence));
-  const int L = scheme.size();
-  std::vector<float> a(2 * L), b(2 * L);
-  std::vector<uint8_t> va(L), vb(L);
+  Rig r(c);
   TrackState full_track, lazy_track;
-  Image image;
-  Frame frame;
   double traced_tracked = 0;
   int tracked = 0;
   for (size_t t = 604; t < 636; ++t) {
     if (IsKeyframe(static_cast<long>(t), 16)) full_track.Reset(), lazy_track.Reset();
-    decoder.Decode(seq.data.data() + t * seq.cols(), seq.cols(), &frame);
-    full_renderer.Render(frame, &image);
-    const bool fa =
-        full.Run(avatar, frame, full_renderer, image, L, a.data(), va.data(), &full_track);
-    const bool fb = lazy.RunOnDemand(avatar, frame, pixels, L, b.data(), vb.data(), &lazy_track);
+    const auto [fa, fb] = r.Step(t, &full_track, &lazy_track);
     ASSERT_TRUE(fa && fb) << "frame " << t;
-    ASSERT_EQ(full.last_tracked(), lazy.last_tracked()) << "frame " << t;
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << "frame " << t;
+    ASSERT_EQ(r.full.last_tracked(), r.lazy.last_tracked()) << "frame " << t;
+    EXPECT_TRUE(r.SamePoints()) << "frame " << t;
     ASSERT_EQ(full_track.face_xy, lazy_track.face_xy) << "frame " << t;
-    if (lazy.last_tracked()) {
+    if (r.lazy.last_tracked()) {
       ++tracked;
-      traced_tracked += static_cast<double>(pixels.pixels_traced()) / pixels.pixels_total();
+      traced_tracked += r.Traced();
     }
   }
   // 32 frames, keyframes 608 and 624 and the untracked first frame 604.
