@@ -15,28 +15,12 @@
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "render/renderer.h"
+#include "tests/render/amara_expression.h"
 
 namespace ae {
 namespace {
 
-const Avatar& Amara() {
-  static const Avatar a = LoadAvatar(std::string(AE_ASSET_DIR) + "/avatars/amara/amara.gltf");
-  return a;
-}
-
-// A frame that exercises texture basis, specular lips and teeth, and lids.
-Frame Expression(const Avatar& a) {
-  std::vector<float> w(a.coefficient_names.size(), 0.0f);
-  auto set = [&](const char* name, float v) {
-    for (size_t i = 0; i < w.size(); ++i)
-      if (a.coefficient_names[i] == name) w[i] = v;
-  };
-  set("jawOpen", 0.45f);
-  set("mouthSmileLeft", 0.6f);
-  set("eyeBlinkRight", 0.7f);
-  set("browInnerUp", 0.5f);
-  return Decoder(a).Decode(w);
-}
+using test::Amara;
 
 Image RenderWith(RenderKernel kernel, const std::string& embree_isa, int spp) {
   RenderOptions o;
@@ -47,7 +31,7 @@ Image RenderWith(RenderKernel kernel, const std::string& embree_isa, int spp) {
   o.embree_isa = embree_isa;
   Renderer r(Amara(), o);
   Image im;
-  r.Render(Expression(Amara()), &im);
+  r.Render(test::AmaraExpression(), &im);
   return im;
 }
 

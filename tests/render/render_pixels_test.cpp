@@ -17,28 +17,12 @@
 #include "decoder/error.h"
 #include "decoder/gltf_loader.h"
 #include "render/renderer.h"
+#include "tests/render/amara_expression.h"
 
 namespace ae {
 namespace {
 
-const Avatar& Amara() {
-  static const Avatar a = LoadAvatar(std::string(AE_ASSET_DIR) + "/avatars/amara/amara.gltf");
-  return a;
-}
-
-// Open lips, teeth, a blink and a smile: several materials and textures.
-Frame Expression(const Avatar& a) {
-  std::vector<float> w(a.coefficient_names.size(), 0.0f);
-  auto set = [&](const char* name, float v) {
-    for (size_t i = 0; i < w.size(); ++i)
-      if (a.coefficient_names[i] == name) w[i] = v;
-  };
-  set("jawOpen", 0.45f);
-  set("mouthSmileLeft", 0.6f);
-  set("eyeBlinkRight", 0.7f);
-  set("browInnerUp", 0.5f);
-  return Decoder(a).Decode(w);
-}
+using test::Amara;
 
 size_t DifferingPixels(const Image& a, const Image& b) {
   size_t n = 0;
@@ -60,7 +44,7 @@ class RenderPixelsTest : public ::testing::TestWithParam<Param> {};
 TEST_P(RenderPixelsTest, EveryPixelIsTheFullRendersPixel) {
   const auto [spp, shadows, isa] = GetParam();
   if (!CpuRuns(isa)) GTEST_SKIP() << "embree isa " << isa << ": not supported by this CPU";
-  const Frame frame = Expression(Amara());
+  const Frame frame = test::AmaraExpression();
   for (RenderKernel kernel : {RenderKernel::kAuto, RenderKernel::kBaseline}) {
     RenderOptions o;
     o.spp = spp;
@@ -107,12 +91,12 @@ TEST(RenderPixels, NeedsBoundFrameAndNoAovs) {
   const uint32_t p = 0;
   EXPECT_THROW(r.RenderPixels(&p, 1), Error);  // no BeginBlocks
   Image image;
-  r.BeginBlocks(Expression(Amara()), &image);
+  r.BeginBlocks(test::AmaraExpression(), &image);
   const uint32_t outside = static_cast<uint32_t>(o.width * o.height);
   EXPECT_THROW(r.RenderPixels(&outside, 1), Error);
   o.aovs = true;
   Renderer with_aovs(Amara(), o);
-  with_aovs.BeginBlocks(Expression(Amara()), &image);
+  with_aovs.BeginBlocks(test::AmaraExpression(), &image);
   EXPECT_THROW(with_aovs.RenderPixels(&p, 1), Error);
 }
 
