@@ -71,6 +71,16 @@ void AddAvatarOption(CLI::App* app, std::string* avatar, std::string* descriptor
 }
 
 // --anchors and --scheme of a command that needs landmark anchors.
+// --track-interval of the jobs that landmark sequences (score, landmarks,
+// video): the same tracking, so the same landmarks.
+void AddTrackIntervalOption(CLI::App* app, int* interval) {
+  app->add_option("--track-interval", *interval,
+                  "Image detector: track each frame from the previous one, finding the face "
+                  "from scratch every K frames; score, landmarks and video track alike (1 = "
+                  "every frame from scratch)")
+      ->capture_default_str();
+}
+
 void AddAnchorOptions(CLI::App* app, ae::AnchorOptions* o) {
   app->add_option("--anchors", o->anchors,
                   "Landmark anchors sidecar JSON (default: NAME.anchors.json beside the glTF, "
@@ -226,11 +236,7 @@ int main(int argc, char** argv) {
   lmk_cmd->add_flag("--no-refine", lmk_no_refine, "No Ceres refinement (the default)");
   lmk_cmd->add_option("--evaluator", lmk.evaluator, "native or opencv (same model, same points)")
       ->capture_default_str();
-  lmk_cmd
-      ->add_option("--track-interval", lmk.track_interval,
-                   "Image detector: track each frame from the previous one, finding the face "
-                   "from scratch every K frames, as score does (1 = every frame from scratch)")
-      ->capture_default_str();
+  AddTrackIntervalOption(lmk_cmd, &lmk.track_interval);
   AddAnchorOptions(lmk_cmd, &lmk.anchors);
   lmk_cmd->add_option("--overlay", lmk.overlay_dir, "Also write overlay PNGs to this folder");
   lmk_cmd->add_option("--spp", lmk.render.spp, "Samples per pixel: 1, 4 or 16")
@@ -387,11 +393,7 @@ int main(int argc, char** argv) {
   score_cmd->add_flag("--full-frames", score.full_frames,
                       "Render whole frames before the image detector runs (default: trace "
                       "only the pixels it reads; same landmarks, bit for bit)");
-  score_cmd
-      ->add_option("--track-interval", score.track_interval,
-                   "Image detector: track each frame from the previous one, finding the face "
-                   "from scratch every K frames (1 = every frame from scratch)")
-      ->capture_default_str();
+  AddTrackIntervalOption(score_cmd, &score.track_interval);
   score_cmd
       ->add_option("--closure-threshold", score.closure_threshold_px,
                    "Lip closure: every inner-lip pair within this many px")
@@ -586,11 +588,7 @@ int main(int argc, char** argv) {
   video_cmd->add_option(
       "--landmark-model", video.landmark_model,
       "Image landmark model (default: NAME.kazemi.dat beside the avatar, else the installed one)");
-  video_cmd
-      ->add_option("--track-interval", video.track_interval,
-                   "Image detector: track each frame from the previous one, finding the face "
-                   "from scratch every K frames, as score does (1 = every frame from scratch)")
-      ->capture_default_str();
+  AddTrackIntervalOption(video_cmd, &video.track_interval);
   video_cmd->add_flag("--refine", video_refine,
                       "Ceres shape-model refinement after the image detector");
   video_cmd->add_flag("--no-refine", video_no_refine, "No Ceres refinement (the default)");
