@@ -47,6 +47,9 @@ add_library(ae_decoder
   neural/neural_network.cpp
   neural/onnx_info.cpp
 )
+# The morph-target sums vectorize; no FMA contraction keeps each component's
+# a + w * d the same two roundings on every ISA a build may target.
+set_source_files_properties(decoder.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 target_link_libraries(ae_decoder
   PUBLIC ae_root glm::glm
   PRIVATE ae_warnings TinyGLTF::TinyGLTF OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json

@@ -66,6 +66,17 @@ Decoder::Decoder(const Avatar& avatar, DecodeOutputs outputs) : avatar_(avatar),
   }
   for (size_t t = 0; t < used.size(); ++t)
     if (used[t]) basis_textures_.push_back(static_cast<int>(t));
+  target_runs_.resize(avatar.targets.size());
+  for (size_t c = 0; c < avatar.targets.size(); ++c) {
+    const std::vector<uint32_t>& v = avatar.targets[c].vertices;
+    for (size_t i = 0; i < v.size(); ++i) {
+      std::vector<TargetRun>& runs = target_runs_[c];
+      if (!runs.empty() && runs.back().vertex + runs.back().count == v[i])
+        ++runs.back().count;
+      else
+        runs.push_back({v[i], 1, static_cast<uint32_t>(i)});
+    }
+  }
   if (avatar.lip_contact)
     lip_contact_.emplace(*avatar.lip_contact, avatar.positions, avatar.indices);
   if (avatar.coefficient_kind == CoefficientKind::kNeural)
@@ -109,32 +120,40 @@ void Decoder::Decode(const float* weights, size_t count, Frame* frame, const std
     frame->normals.clear();
   }
 
+  // Each component gets a + w * d, one rounded product and one rounded sum
+  // (no contraction to FMA: decoder/CMakeLists.txt), target by target in
+  // coefficient order: the same floats whatever the vector width.
   bool any_normal = false;
   for (size_t c = 0; c < d; ++c) {
     const float w = weights[c];
     if (w == 0.0f) continue;
     const MorphTarget& t = avatar_.targets[c];
-    for (size_t i = 0; i < t.vertices.size(); ++i)
-      frame->positions[t.vertices[i]] += w * t.d_position[i];
-    if (normals && !t.d_normal.empty()) {
-      any_normal = true;
-      for (size_t i = 0; i < t.vertices.size(); ++i) {
-        frame->normals[t.vertices[i]] += w * t.d_normal[i];
-        frame->normal_dirty[t.vertices[i]] = 1;
-      }
+    const bool with_normals = normals && !t.d_normal.empty();
+    any_normal |= with_normals;
+    for (const TargetRun& r : target_runs_[c]) {
+      const size_t n = 3 * static_cast<size_t>(r.count);
+      float* p = &frame->positions[r.vertex].x;
+      const float* dp = &t.d_position[r.entry].x;
+      for (size_t j = 0; j < n; ++j) p[j] += w * dp[j];
+      if (!with_normals) continue;
+      float* nr = &frame->normals[r.vertex].x;
+      const float* dn = &t.d_normal[r.entry].x;
+      for (size_t j = 0; j < n; ++j) nr[j] += w * dn[j];
+      std::fill_n(frame->normal_dirty.begin() + r.vertex, r.count, uint8_t{1});
     }
   }
   if (any_normal) {
     for (size_t c = 0; c < d; ++c) {
       const MorphTarget& t = avatar_.targets[c];
       if (weights[c] == 0.0f || t.d_normal.empty()) continue;
-      for (uint32_t v : t.vertices) {
-        if (!frame->normal_dirty[v]) continue;
-        frame->normal_dirty[v] = 0;
-        const float len = glm::length(frame->normals[v]);
-        // A normal cancelled to zero keeps the rest normal rather than NaN.
-        frame->normals[v] = len > 0.0f ? frame->normals[v] / len : avatar_.normals[v];
-      }
+      for (const TargetRun& r : target_runs_[c])
+        for (uint32_t v = r.vertex; v < r.vertex + r.count; ++v) {
+          if (!frame->normal_dirty[v]) continue;
+          frame->normal_dirty[v] = 0;
+          const float len = glm::length(frame->normals[v]);
+          // A normal cancelled to zero keeps the rest normal rather than NaN.
+          frame->normals[v] = len > 0.0f ? frame->normals[v] / len : avatar_.normals[v];
+        }
     }
   }
 

@@ -84,8 +84,17 @@ class Decoder {
   void CheckCoefficients(const float* weights, size_t count, const std::string& context,
                          long frame_index) const;
 
+  // A stretch of consecutive vertices of one morph target: vertices
+  // [vertex, vertex + count) are its entries [entry, entry + count). Targets
+  // move regions (the default head: 401k entries in 4.4k runs), so adding a
+  // target run by run is a dense a += w * d over floats, which vectorizes.
+  struct TargetRun {
+    uint32_t vertex = 0, count = 0, entry = 0;
+  };
+
   const Avatar& avatar_;
   DecodeOutputs outputs_;
+  std::vector<std::vector<TargetRun>> target_runs_;  // per morph target
   // Basis layer indices per coefficient, ascending.
   std::vector<std::vector<int>> layers_of_coefficient_;
   // Textures some basis layer changes (and that have pixels), ascending.
