@@ -16,6 +16,7 @@
 #include "decoder/gltf_loader.h"
 #include "render/renderer.h"
 #include "tests/render/amara_expression.h"
+#include "tests/render/embree_isa_support.h"
 
 namespace ae {
 namespace {
@@ -79,18 +80,11 @@ TEST_P(KernelDispatch, EveryPacketKernelGivesTheSameBytes) {
 // in shading). Machines of one kind run the same set; this test pins down the
 // partition (a change in it fails) and that "" is the set ResolvedEmbreeIsa
 // names.
-bool CpuRuns(const std::string& isa) {
-  if (isa == "avx") return __builtin_cpu_supports("avx");
-  if (isa == "avx2") return __builtin_cpu_supports("x86-64-v3");
-  if (isa == "avx512") return __builtin_cpu_supports("x86-64-v4");
-  return true;  // sse2, sse4.2: every machine this project targets
-}
-
 TEST_P(KernelDispatch, EmbreeKernelSetsGiveTheirOwnBytes) {
   const int spp = GetParam();
   const Image sse2 = RenderWith(RenderKernel::kAuto, "sse2", spp);
   for (const char* isa : {"sse4.2", "avx"}) {
-    if (!CpuRuns(isa)) {
+    if (!test::CpuRunsEmbreeIsa(isa)) {
       std::printf("[ SKIPPED  ] embree isa %s: not supported by this CPU\n", isa);
       continue;
     }
@@ -101,7 +95,7 @@ TEST_P(KernelDispatch, EmbreeKernelSetsGiveTheirOwnBytes) {
   std::vector<Image> fma;
   fma.reserve(2);
   for (const char* isa : {"avx2", "avx512"}) {
-    if (!CpuRuns(isa)) {
+    if (!test::CpuRunsEmbreeIsa(isa)) {
       std::printf("[ SKIPPED  ] embree isa %s: not supported by this CPU\n", isa);
       continue;
     }

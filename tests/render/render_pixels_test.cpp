@@ -18,6 +18,7 @@
 #include "decoder/gltf_loader.h"
 #include "render/renderer.h"
 #include "tests/render/amara_expression.h"
+#include "tests/render/embree_isa_support.h"
 
 namespace ae {
 namespace {
@@ -31,19 +32,14 @@ size_t DifferingPixels(const Image& a, const Image& b) {
   return n;
 }
 
-bool CpuRuns(const std::string& isa) {
-  if (isa == "avx2") return __builtin_cpu_supports("x86-64-v3");
-  if (isa == "avx512") return __builtin_cpu_supports("x86-64-v4");
-  return true;
-}
-
 using Param = std::tuple<int, bool, const char*>;  // spp, shadows, Embree isa ("" = best)
 
 class RenderPixelsTest : public ::testing::TestWithParam<Param> {};
 
 TEST_P(RenderPixelsTest, EveryPixelIsTheFullRendersPixel) {
   const auto [spp, shadows, isa] = GetParam();
-  if (!CpuRuns(isa)) GTEST_SKIP() << "embree isa " << isa << ": not supported by this CPU";
+  if (!test::CpuRunsEmbreeIsa(isa))
+    GTEST_SKIP() << "embree isa " << isa << ": not supported by this CPU";
   const Frame frame = test::AmaraExpression();
   for (RenderKernel kernel : {RenderKernel::kAuto, RenderKernel::kBaseline}) {
     RenderOptions o;
