@@ -148,10 +148,11 @@ class LandmarkDetector {
   // the face pass and the first facemark pass are skipped, and the face
   // model is fitted once in the box that best places its mean shape on
   // state->face_xy (the box the second pass uses, here from the previous
-  // frame). A fit outside DetectorOptions::track_tolerance of that box, or
-  // an empty state, is a Detect from scratch. The part and CNN models run as
-  // in Detect. `state` is then this frame's (empty when no face is found).
-  // Reads only the pixels it states to `source`, like Detect.
+  // frame). A fit whose first-level intensities correlate with the state's
+  // below DetectorOptions::track_min_correlation, a fit outside
+  // track_tolerance of that box, or an empty state, is a Detect from scratch. The part and CNN
+  // models run as in Detect. `state` is then this frame's (empty when no face is found). Reads only
+  // the pixels it states to `source`, like Detect.
   bool Track(PixelSource& source, TrackState* state, float* xy, FaceBox* box = nullptr);
   // Whether the last Track kept its tracked fit (false after Detect).
   bool last_tracked() const;

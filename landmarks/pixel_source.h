@@ -1,9 +1,8 @@
 // Where the image detector reads its pixels. The detector states every
 // pixel rectangle before it reads it; a full image has them all, while the
 // scoring path traces only what the rectangles touch (4x4 blocks, or single
-// pixels), on first use
-// (pipeline/scoring/on_demand_pixels.h). Either way the detector reads the same
-// values, so its landmarks are bit-identical (issue 14).
+// pixels), on first use (pipeline/scoring/on_demand_pixels.h). Either way the
+// detector reads the same values, so its landmarks are bit-identical (issue 14).
 #pragma once
 
 #include <cstddef>

@@ -18,6 +18,7 @@
 #include "pipeline/io/progress.h"
 #include "pipeline/io/sequence.h"
 #include "pipeline/io/staged_output.h"
+#include "pipeline/scoring/frame_landmarks.h"
 #include "pipeline/scoring/model_provenance.h"
 #include "render/image_io.h"
 #include "render/visibility_scene.h"
@@ -120,8 +121,7 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     if (sch.size() != detector->points())
       throw InputError(model + ": model has " + std::to_string(detector->points()) +
                        " landmarks, scheme " + sch.name + " has " + std::to_string(sch.size()));
-    info.detector = detector->id() + (o.refine ? "+ceres" : "") +
-                    (o.track_interval > 1 ? "+track" + std::to_string(o.track_interval) : "");
+    info.detector = detector->id() + (o.refine ? "+ceres" : "") + TrackSuffix(o.track_interval);
     info.model_hash = detector->model_hash();
     if (o.refine) shape_model = ReadShapeModel(model + ".shape.npy");
   };
@@ -139,7 +139,7 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
   TrackState track;
   auto process = [&](int t, long frame_index, const Image& img, const float* oracle_xy,
                      const uint8_t* oracle_vis) {
-    if (tracking && frame_index % o.track_interval == 0) track.Reset();
+    if (tracking && IsKeyframe(frame_index, o.track_interval)) track.Reset();
     float* xy = lm.frame_xy(t);
     uint8_t* vis = lm.frame_visibility(t);
     if (detector) {
@@ -236,11 +236,11 @@ LandmarksJobResult RunLandmarksJob(const LandmarksJobOptions& o) {
     if (tracking) {
       Landmarks scratch;
       scratch.Resize(1, scheme.size());
-      for (long t = frames.begin() - frames.begin() % o.track_interval; t < frames.begin(); ++t) {
+      for (long t = TrackStart(frames.begin(), o.track_interval); t < frames.begin(); ++t) {
         frames.Weights(t, &weights);
         decoder.Decode(weights.data(), weights.size(), &frame, frames.context(), t);
         renderer->Render(frame, &image);
-        if (t % o.track_interval == 0) track.Reset();
+        if (IsKeyframe(t, o.track_interval)) track.Reset();
         FullImageSource source(image);
         detector->Track(source, &track, scratch.frame_xy(0));
       }

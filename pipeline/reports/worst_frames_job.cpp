@@ -120,7 +120,7 @@ void DrawCell(AvatarKit& kit, const NpyArray& seq, const std::string& context, l
   const int K = kit.method->track_interval;
   TrackState track;
   bool found = false;
-  for (long u = K > 1 ? t - t % K : t; u <= t; ++u) {
+  for (long u = TrackStart(t, K); u <= t; ++u) {
     kit.decoder->Decode(seq.data.data() + u * d, d, &frame, context, u);
     kit.renderer->Render(frame, &image);
     found = kit.landmarker->Run(kit.avatar, frame, *kit.renderer, image, L, xy.data(), vis.data(),

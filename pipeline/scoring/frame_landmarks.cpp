@@ -66,7 +66,11 @@ void SetTracking(int interval, LandmarkMethod* method) {
   if (!method->image || interval == method->track_interval) return;
   if (method->track_interval > 1) throw InternalError("SetTracking: tracking set twice");
   method->track_interval = interval;
-  if (interval > 1) method->id += "+track" + std::to_string(interval);
+  method->id += TrackSuffix(interval);
+}
+
+std::string TrackSuffix(int interval) {
+  return interval > 1 ? "+track" + std::to_string(interval) : "";
 }
 
 int TrackIntervalOf(const std::string& detector_id) {

@@ -65,12 +65,18 @@ LandmarkMethod MakeLandmarkMethod(const std::string& detector, const std::string
 // GT caches name it. Throws ae::Error(kUsage) for interval < 1.
 void SetTracking(int interval, LandmarkMethod* method);
 
+// What a detector id appends for tracking at `interval`: "+trackK", or ""
+// for 1 (every frame from scratch).
+std::string TrackSuffix(int interval);
 // The track interval a detector id names ("...+trackK" -> K; 1 without),
-// the inverse of SetTracking's naming, for readers of results.
+// the inverse of TrackSuffix, for readers of results.
 int TrackIntervalOf(const std::string& detector_id);
 
 // Whether frame `t` of a sequence starts a track: a multiple of `interval`.
 inline bool IsKeyframe(long t, int interval) { return interval <= 1 || t % interval == 0; }
+// The keyframe of frame `t`'s track: frame t's landmarks depend on frames
+// TrackStart(t) .. t only (t itself without tracking).
+inline long TrackStart(long t, int interval) { return interval <= 1 ? t : t - t % interval; }
 
 // One thread's landmarker (the image detector is not thread-safe).
 class FrameLandmarker {

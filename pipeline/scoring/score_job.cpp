@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "metrics/table.h"
+#include "pipeline/scoring/frame_landmarks.h"
 
 namespace ae {
 
@@ -92,7 +93,7 @@ std::string ScoreSummaryText(const ScoreJobResult& result) {
                   result.timings.traced_fraction < 1 ? "on demand, as the detector reads them"
                                                      : "full frames");
     out += line;
-    if (r.settings.detector_id.find("+track") != std::string::npos) {
+    if (TrackIntervalOf(r.settings.detector_id) > 1) {
       std::snprintf(line, sizeof(line), "; %.1f%% of the frames tracked from the previous one",
                     100.0 * result.timings.tracked_fraction);
       out += line;

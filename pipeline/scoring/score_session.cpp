@@ -512,7 +512,7 @@ LoopResult RunFrames(AvatarSetup& a, std::vector<std::unique_ptr<Worker>>& pool,
           w.gt_track.Reset();
           w.pred_track.Reset();
           // Warm-up: the frames of the first track before the range.
-          for (long u = t - t % K; u < s.begin + c0; u += batch) {
+          for (long u = TrackStart(t, K); u < s.begin + c0; u += batch) {
             const int k = static_cast<int>(std::min<long>(batch, s.begin + c0 - u));
             t = u;
             auto t0 = Clock::now();
