@@ -20,9 +20,9 @@
 // 255, point i's patch in row i) to (K, 2K): row i, columns 2i and 2i+1, is
 // point i's offset from its patch centre in units of sP / 2 pixels (one output
 // head per point over a shared trunk). `passes` repeats the correction from
-// the corrected points. Several models of one region run in order (a coarse
-// scale-2 stage that reaches further, then a scale-1 one at the render's own
-// resolution).
+// the corrected points. Several models of one region run in order, each
+// trained on what the ones before it hand it (the shipped mouth: two scale-1
+// stages; a scale-2 stage reaches twice as far on the mean of 2x2 pixels).
 //
 // A stage may have a shape head (landmarks/cnn/train_shape_head.py): a patch
 // shows a lip edge but not where along the edge its point sits (on random
