@@ -69,8 +69,8 @@ Decoder::Decoder(const Avatar& avatar, DecodeOutputs outputs) : avatar_(avatar),
   target_runs_.resize(avatar.targets.size());
   for (size_t c = 0; c < avatar.targets.size(); ++c) {
     const std::vector<uint32_t>& v = avatar.targets[c].vertices;
+    std::vector<TargetRun>& runs = target_runs_[c];
     for (size_t i = 0; i < v.size(); ++i) {
-      std::vector<TargetRun>& runs = target_runs_[c];
       if (!runs.empty() && runs.back().vertex + runs.back().count == v[i])
         ++runs.back().count;
       else

@@ -150,9 +150,10 @@ class LandmarkDetector {
   // state->face_xy (the box the second pass uses, here from the previous
   // frame). A fit whose first-level intensities correlate with the state's
   // below DetectorOptions::track_min_correlation, a fit outside
-  // track_tolerance of that box, or an empty state, is a Detect from scratch. The part and CNN
-  // models run as in Detect. `state` is then this frame's (empty when no face is found). Reads only
-  // the pixels it states to `source`, like Detect.
+  // track_tolerance of that box, or an empty state, is a Detect from scratch.
+  // The part and CNN models run as in Detect. `state` is then this frame's
+  // (empty when no face is found). Reads only the pixels it states to
+  // `source`, like Detect.
   bool Track(PixelSource& source, TrackState* state, float* xy, FaceBox* box = nullptr);
   // Whether the last Track kept its tracked fit (false after Detect).
   bool last_tracked() const;
